@@ -13,21 +13,34 @@ kernel void connect_any_hit(global const int* queue_counts, global const float4*
 }
 
 /* Shadow rays of next-event estimation: an unoccluded ray adds its contribution to its
- * path's radiance. One shadow ray per path per bounce, so no two work-items touch the
- * same path. */
+ * path's radiance (or, for a ray from a fluorescent vertex marked ~path, to the camera-side
+ * radiance of the fluorescent state). One shadow ray per path per bounce, so no two
+ * work-items touch the same path. */
 #include "spectral.h"
 #include "path_args.h"
+
+#ifndef STOKES_FLUORESCENCE
+#define STOKES_FLUORESCENCE 0
+#endif
 
 kernel void connect_shadow_rays(uint pool, global const int* queue_counts, global const float4* shadow_o,
                                 global const float4* shadow_d, global const int* shadow_path,
                                 global const float* shadow_contrib, global const float* bvh_nodes,
-                                global const float* bvh_packs, global float* path_radiance) {
+                                global const float* bvh_packs, global float* path_radiance,
+                                global float* fluo_radiance) {
   const int i = get_global_id(0);
   if (i >= queue_counts[QUEUE_SHADOW]) return;
   const float4 o = shadow_o[i];
   const float4 d = shadow_d[i];
   if (bvh_any_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w)) return;
-  const int path = shadow_path[i];
+  int path = shadow_path[i];
+  global float* target = path_radiance;
+#if STOKES_FLUORESCENCE
+  if (path < 0) {
+    path = ~path;
+    target = fluo_radiance;
+  }
+#endif
   for (int c = 0; c < STOKES_ROWS; ++c)
-    for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += shadow_contrib[COMP(c, k, i)];
+    for (int k = 0; k < STOKES_NWL; ++k) target[COMP(c, k, path)] += shadow_contrib[COMP(c, k, i)];
 }

@@ -21,6 +21,8 @@ typedef struct {
   float pdf;    /* solid-angle pdf including the choice of light; for delta lights the pmf */
   int delta;    /* 1 for point/spot/directional lights (no MIS) */
   SpectralLight Le; /* radiance (area, environment), or intensity/dist² resp. irradiance (delta) */
+  int spectrum;     /* the light's spectrum row and the geometric factor of Le: */
+  float scale;      /* Le(λ) = scale · spectrum(λ) at any wavelength (light_sample_at) */
 } LightSample;
 
 /* Index of the light chosen by u (binary search over the cdf). */
@@ -118,8 +120,15 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
       ls->delta = 0;
       break;
   }
+  ls->spectrum = L.spectrum;
+  ls->scale = scale;
   for (int k = 0; k < STOKES_NWL; ++k) ls->Le.v[k] = scale * spectrum_eval(spectra, L.spectrum, lambda[k]);
   return 1;
+}
+
+/* Le of a light sample at another wavelength (a fluorescent vertex's light-side batch). */
+inline float light_sample_at(const LightSample* ls, global const float* spectra, float lambda) {
+  return ls->scale * spectrum_eval(spectra, ls->spectrum, lambda);
 }
 
 /* Queues the shadow ray of a light sample taken from p (geometric normal ng on the side

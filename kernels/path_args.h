@@ -20,6 +20,12 @@
       global const float *spectra, global const DeviceLight *lights, uint light_count,    \
       global const int *prim_light, int environment_light, float4 scene_sphere
 
+/* The fluorescent state's pool buffers (shared/path_state.h), after PATH_POOL_PARAMS. */
+#define FLUO_POOL_PARAMS                                                                  \
+  global float *fluo_lambda, global float *fluo_column, global float *fluo_radiance,      \
+      global float *crosstalk
+#define CROSSTALK(i, j, p) (((size_t)(i) * STOKES_NWL + (j)) * pool + (p))
+
 /* Index of wavelength k of path i in the per-wavelength pool buffers. */
 #define LANE(k, i) ((size_t)(k) * pool + (i))
 

@@ -2,8 +2,11 @@
  *   miss          add the environment's radiance (MIS-weighted against light sampling), end
  *   emitter hit   add the emitted radiance (front face unless two-sided; MIS-weighted)
  *   depth limit   end after the emission
- *   otherwise     queue the path for its material family's shade kernel
- * The richer path states (polarised, fluorescent) get their own queues here later. */
+ *   otherwise     queue the path for the shade kernel of its material family and state:
+ *                 plain paths to the plain kernels; polarised ones to the matrix kernels
+ *                 at Fresnel surfaces (or back to plain at diffuse ones); every path at a
+ *                 fluorescent surface to shade_fluorescent. A fluorescent path's light side
+ *                 is an ordinary plain or polarised path, so it is sorted like one. */
 #include "path_args.h"
 #include "spectral.h"
 #include "spectrum_table.h"
@@ -22,6 +25,13 @@
 #ifndef STOKES_DEPOLARISED_RETURN
 #define STOKES_DEPOLARISED_RETURN 1
 #endif
+#ifndef STOKES_FLUORESCENCE
+#define STOKES_FLUORESCENCE 0
+#endif
+/* 1: count the paths of each state (QUEUE_STATE counters), for benchmarks */
+#ifndef STOKES_STATE_STATS
+#define STOKES_STATE_STATS 0
+#endif
 
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
@@ -35,7 +45,8 @@ inline void add_emission(int path, uint flags, PATH_POOL_PARAMS, global const fl
 kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint max_depth,
                       global int* queue_counts, global int* shade_diffuse, global int* shade_conductor,
                       global int* shade_dielectric, global int* shade_sheet, global int* shade_pol_conductor,
-                      global int* shade_pol_dielectric, global int* shade_pol_diffuse) {
+                      global int* shade_pol_dielectric, global int* shade_pol_diffuse,
+                      global int* shade_fluorescent) {
   const int i = get_global_id(0);
   if (i >= queue_counts[QUEUE_RAY]) return;
   const int path = ray_queue[i];
@@ -45,6 +56,10 @@ kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAM
   const float4 h = hit[path];
   const int prim = as_int(h.w);
   const float3 d = ray_d[path].xyz;
+#if STOKES_STATE_STATS
+  atomic_inc(&queue_counts[QUEUE_STATE + ((flags & PATH_FLAG_POLARISED) ? 1 : 0) +
+                           ((flags & PATH_FLAG_FLUORESCENT) ? 2 : 0)]);
+#endif
 
   if (prim < 0) {
     if (environment_light >= 0) {
@@ -80,7 +95,10 @@ kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAM
   int queue;
   if (MATERIAL_IS_SHEET(m.type)) {
     queue = SHADE_SHEET;
-  } else if (m.type == MATERIAL_DIFFUSE) {
+  } else if (STOKES_FLUORESCENCE && m.type == MATERIAL_FLUORESCENT) {
+    queue = SHADE_FLUORESCENT;
+  } else if (m.type == MATERIAL_DIFFUSE || m.type == MATERIAL_FLUORESCENT) {
+    /* (with fluorescence off a fluorescent surface is diffuse: its elastic lobe only) */
     /* ideal diffuse reflection depolarises: a polarised path continues as a plain one
      * whose throughput is its row's first component */
     queue = SHADE_DIFFUSE;
@@ -102,6 +120,7 @@ kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAM
                 : queue == SHADE_DIELECTRIC ? shade_dielectric
                 : queue == SHADE_SHEET ? shade_sheet
                 : queue == SHADE_POL_CONDUCTOR ? shade_pol_conductor
-                : queue == SHADE_POL_DIELECTRIC ? shade_pol_dielectric : shade_pol_diffuse;
+                : queue == SHADE_POL_DIELECTRIC ? shade_pol_dielectric
+                : queue == SHADE_POL_DIFFUSE ? shade_pol_diffuse : shade_fluorescent;
   q[atomic_inc(&queue_counts[QUEUE_SHADE + queue])] = path;
 }

@@ -15,12 +15,14 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "common/error.h"
 #include "scene/gltf_loader.h"
 #include "spectra/colour.h"
+#include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
 
 namespace {
@@ -31,6 +33,8 @@ using namespace stokes;
 
 const fs::path kData = fs::path(STOKES_TEST_DATA_DIR) / "scene";
 const fs::path kExamples = fs::path(STOKES_TEST_DATA_DIR) / ".." / ".." / "docs" / "examples";
+const fs::path kRepoData = fs::path(STOKES_TEST_DATA_DIR) / ".." / ".." / "data";
+const fs::path kBfcDir = kRepoData / "fluorescence" / "bispectral_BFC450";
 constexpr double kPi = 3.14159265358979323846;
 
 // Scenes written by the tests go here; removed when the test program exits.
@@ -1010,6 +1014,286 @@ TEST(StokesMaterialErrors, UnnamedMaterialIsNamedByIndex) {
                   {"bad_unnamed.gltf", "material 0", "STOKES_material.type"});
 }
 
+// ---- STOKES_material: fluorescent -------------------------------------------------------------
+// A small Donaldson CSV on ex 400..440, em 400..440 (10 nm) with the given rows (emission).
+std::string small_donaldson_csv(const std::vector<std::vector<double>>& rows) {
+  std::ostringstream ss;
+  ss << "# synthetic\nem_nm\\ex_nm,400,410,420,430,440\n";
+  for (size_t o = 0; o < rows.size(); ++o) {
+    ss << 400 + 10 * o;
+    for (double v : rows[o]) ss << "," << v;
+    ss << "\n";
+  }
+  return ss.str();
+}
+
+// The scene's warnings that contain every one of `parts`.
+std::vector<std::string> warnings_with(const Scene& s, const std::vector<std::string>& parts) {
+  std::vector<std::string> out;
+  for (const auto& w : s.warnings) {
+    bool all = true;
+    for (const auto& p : parts) all &= w.find(p) != std::string::npos;
+    if (all) out.push_back(w);
+  }
+  return out;
+}
+
+Scene load_fluorescent_scene(const std::string& name, const json& ext) {
+  return load_gltf(write_scene(name + ".gltf", with_material(triangle_scene(), stokes_material_json(ext))));
+}
+
+TEST(StokesFluorescent, DonaldsonCsvRelativeToTheSceneFile) {
+  fs::create_directories(temp_dir() / "matrices");
+  fs::copy_file(kBfcDir / "HERPICER_donaldson.csv", temp_dir() / "matrices" / "cerise.csv",
+                fs::copy_options::overwrite_existing);
+  Scene s =
+      load_fluorescent_scene("fluo_csv", {{"type", "fluorescent"}, {"donaldson", "matrices/cerise.csv"}});
+  const Material& m = s.materials.at(0);
+  EXPECT_EQ(m.type, MaterialType::kFluorescent);
+  EXPECT_STREQ(material_type_name(m.type), "fluorescent");
+  ASSERT_TRUE(m.reradiation);
+  const ReradiationMatrix want = load_donaldson_csv(kBfcDir / "HERPICER_donaldson.csv");
+  EXPECT_EQ(m.reradiation->excitation_nm, want.excitation_nm);
+  EXPECT_EQ(m.reradiation->emission_nm, want.emission_nm);
+  EXPECT_EQ(m.reradiation->values, want.values);
+  EXPECT_EQ(m.reradiation->worst_column_energy, want.worst_column_energy);
+  // reflectance = the diagonal (the elastic part).
+  const ReradiationMatrix& r = *m.reradiation;
+  for (size_t o = 0; o < r.emission_nm.size(); ++o)
+    for (size_t i = 0; i < r.excitation_nm.size(); ++i)
+      if (r.emission_nm[o] == r.excitation_nm[i])
+        EXPECT_DOUBLE_EQ(m.reflectance(r.emission_nm[o]), r.at(o, i));
+  EXPECT_GT(r.fluorescent_energy(500), 0.0);
+  // The measured file's cleaning (negatives clamped, anti-Stokes dropped) is reported, once
+  // per kind, naming the scene file, the material, the field and the data file.
+  const std::vector<std::string> parts = {"fluo_csv.gltf", "material 'm'", "STOKES_material.donaldson",
+                                          "cerise.csv"};
+  auto with = [&](const std::string& word) {
+    std::vector<std::string> p = parts;
+    p.push_back(word);
+    return warnings_with(s, p);
+  };
+  EXPECT_EQ(with("clamped").size(), 1u);
+  EXPECT_EQ(with("dropped").size(), 1u);
+  EXPECT_EQ(s.warnings.size(), want.warnings.size());
+}
+
+TEST(StokesFluorescent, RawBfcFileGivesTheCsvValues) {
+  Scene csv = load_fluorescent_scene(
+      "fluo_abs_csv", {{"type", "fluorescent"}, {"donaldson", (kBfcDir / "POLGREE_donaldson.csv").string()}});
+  Scene bfc = load_fluorescent_scene(
+      "fluo_abs_bfc", {{"type", "fluorescent"}, {"donaldson", (kBfcDir / "POLGREE.BFC").string()}});
+  ASSERT_TRUE(csv.materials.at(0).reradiation && bfc.materials.at(0).reradiation);
+  const ReradiationMatrix &a = *csv.materials[0].reradiation, &b = *bfc.materials[0].reradiation;
+  EXPECT_EQ(b.excitation_nm, a.excitation_nm);
+  EXPECT_EQ(b.emission_nm, a.emission_nm);
+  EXPECT_EQ(b.values, a.values);
+  EXPECT_EQ(bfc.materials[0].type, MaterialType::kFluorescent);
+  for (double l : {400.0, 550.0, 700.0})
+    EXPECT_EQ(bfc.materials[0].reflectance(l), csv.materials[0].reflectance(l));
+  EXPECT_EQ(bfc.warnings.size(), csv.warnings.size());
+  EXPECT_FALSE(warnings_with(bfc, {"fluo_abs_bfc.gltf", "STOKES_material.donaldson", "POLGREE.BFC"}).empty());
+}
+
+TEST(StokesFluorescent, ShippedBfc450Names) {
+  const std::vector<std::string> names = named_reradiation_names();
+  ASSERT_EQ(names.size(), 8u);
+  for (const std::string& stem :
+       {"CIBA12", "CIPLAW10", "HERPICER", "HERPIORA", "IXCRLALE", "PHP8HP1C", "POLGREE", "TEXTYELL"}) {
+    const std::string name = std::string("bfc450:") + stem;
+    SCOPED_TRACE(name);
+    Scene s = load_fluorescent_scene("fluo_named", {{"type", "fluorescent"}, {"donaldson", name}});
+    const Material& m = s.materials.at(0);
+    EXPECT_EQ(m.type, MaterialType::kFluorescent);
+    ASSERT_TRUE(m.reradiation);
+    const ReradiationMatrix want = named_reradiation(name);
+    EXPECT_EQ(m.reradiation->values, want.values);
+    EXPECT_DOUBLE_EQ(m.reflectance(600), want.reflectance()(600));
+    // Its cleaning warnings reach the scene, prefixed with the material and the field.
+    EXPECT_EQ(warnings_with(s, {"fluo_named.gltf", "material 'm'", "STOKES_material.donaldson"}).size(),
+              want.warnings.size());
+  }
+}
+
+TEST(StokesFluorescent, Parametric) {
+  const json refl = {{"wavelengths", {400, 700}}, {"values", {0.2, 0.5}}};
+  const json ext = {{"type", "fluorescent"},
+                    {"reflectance", refl},
+                    {"excitation", {{"wavelengths", {400, 450, 500}}, {"values", {0, 1, 0}}}},
+                    {"emission", {{"wavelengths", {500, 550, 600}}, {"values", {0, 1, 0}}}},
+                    {"yield", 0.8},
+                    {"grid", {400, 700, 10}}};
+  Scene s = load_fluorescent_scene("fluo_param", ext);
+  EXPECT_TRUE(s.warnings.empty());
+  const Material& m = s.materials.at(0);
+  EXPECT_EQ(m.type, MaterialType::kFluorescent);
+  ASSERT_TRUE(m.reradiation);
+  const ReradiationMatrix& r = *m.reradiation;
+  ASSERT_EQ(r.excitation_nm.size(), 31u);
+  EXPECT_DOUBLE_EQ(r.excitation_nm.front(), 400);
+  EXPECT_DOUBLE_EQ(r.excitation_nm.back(), 700);
+  EXPECT_EQ(r.emission_nm, r.excitation_nm);
+  const Spectrum want_r = Spectrum::tabulated({400, 700}, {0.2, 0.5});
+  for (size_t i = 0; i < r.excitation_nm.size(); ++i) {
+    const double l = r.excitation_nm[i];
+    EXPECT_NEAR(r.at(i, i), want_r(l), 1e-12) << l;
+    EXPECT_NEAR(m.reflectance(l), want_r(l), 1e-12) << l;
+  }
+  // 450 nm (row/column 5) re-emits at 550 nm (row 15); never toward shorter wavelengths.
+  EXPECT_GT(r.at(15, 5), 0.0);
+  EXPECT_EQ(r.at(5, 15), 0.0);
+  EXPECT_GT(r.fluorescent_energy(450), 0.0);
+  EXPECT_LE(r.worst_column_energy, 1.0 + 1e-12);
+  // Same as building it directly.
+  const ReradiationMatrix direct = parametric_reradiation(
+      want_r, Spectrum::tabulated({400, 450, 500}, {0, 1, 0}),
+      Spectrum::tabulated({500, 550, 600}, {0, 1, 0}), 0.8, WavelengthGrid{400, 700, 10});
+  ASSERT_EQ(direct.values.size(), r.values.size());
+  for (size_t k = 0; k < r.values.size(); ++k) EXPECT_NEAR(r.values[k], direct.values[k], 1e-15);
+
+  // Defaults: reflectance 0 (only re-emission), grid 300-780 nm step 10.
+  s = load_fluorescent_scene("fluo_param_defaults", {{"type", "fluorescent"},
+                                                     {"excitation", ext["excitation"]},
+                                                     {"emission", ext["emission"]},
+                                                     {"yield", 1}});
+  const ReradiationMatrix& d = *s.materials.at(0).reradiation;
+  ASSERT_EQ(d.excitation_nm.size(), 49u);
+  EXPECT_DOUBLE_EQ(d.excitation_nm.front(), 300);
+  EXPECT_DOUBLE_EQ(d.excitation_nm.back(), 780);
+  for (size_t i = 0; i < d.excitation_nm.size(); ++i) EXPECT_EQ(d.at(i, i), 0.0);
+  EXPECT_EQ(s.materials[0].reflectance(550), 0.0);
+  EXPECT_GT(d.fluorescent_energy(450), 0.0);
+
+  // Spectra from data files (relative to the scene file), e.g. a dye's excitation/emission.
+  fs::copy_file(kRepoData / "fluorescence" / "rhodamine6G_EtOH.csv", temp_dir() / "r6g.csv",
+                fs::copy_options::overwrite_existing);
+  s = load_fluorescent_scene("fluo_param_files", {{"type", "fluorescent"},
+                                                  {"reflectance", 0.1},
+                                                  {"excitation", {{"file", "r6g.csv"}, {"column", 1}}},
+                                                  {"emission", {{"file", "r6g.csv"}, {"column", 2}}},
+                                                  {"yield", 0.95}});
+  const ReradiationMatrix& f = *s.materials.at(0).reradiation;
+  EXPECT_DOUBLE_EQ(s.materials[0].reflectance(550), 0.1);
+  EXPECT_GT(f.fluorescent_energy(530), 0.5);  // the excitation peak: ~0.9 absorbed × ~0.95 × λ_i/λ_o
+  EXPECT_LE(f.worst_column_energy, 1.0 + 1e-12);
+}
+
+TEST(StokesFluorescentErrors, DonaldsonForm) {
+  expect_bad_material("bad_fluo_missing_file",
+                      R"({"type": "fluorescent", "donaldson": "no_such_matrix.csv"})",
+                      {"STOKES_material.donaldson", "no_such_matrix.csv", "not found", "bfc450:HERPICER"});
+  {
+    SCOPED_TRACE("unknown name");
+    std::string msg;
+    fs::path p = write_scene(
+        "bad_fluo_name.gltf",
+        with_material(triangle_scene(), stokes_material_json(json::parse(
+                                            R"({"type": "fluorescent", "donaldson": "bfc450:NOPE"})"))));
+    msg = input_error([&] { load_gltf(p); });
+    expect_contains(msg, {"bad_fluo_name.gltf", "material 'm'", "STOKES_material.donaldson", "bfc450:NOPE"});
+    expect_contains(msg, named_reradiation_names());
+  }
+  // Column 420 nm: 0.9 reflected + 0.2 + 0.1 re-emitted = 1.2 of the incident energy.
+  write_file("creates_energy.csv", small_donaldson_csv({{0.5, 0, 0, 0, 0},
+                                                        {0, 0.5, 0, 0, 0},
+                                                        {0, 0, 0.9, 0, 0},
+                                                        {0, 0, 0.2, 0.5, 0},
+                                                        {0, 0, 0.1, 0, 0.5}}));
+  expect_bad_material("bad_fluo_energy", R"({"type": "fluorescent", "donaldson": "creates_energy.csv"})",
+                      {"STOKES_material.donaldson", "creates_energy.csv", "creates energy", "420 nm", "1.2"});
+  write_file("malformed.csv", "em_nm\\ex_nm,400,410\n400,0.5\n");
+  expect_bad_material("bad_fluo_malformed", R"({"type": "fluorescent", "donaldson": "malformed.csv"})",
+                      {"STOKES_material.donaldson", "malformed.csv"});
+  write_file("malformed.BFC", "VEC_01\t5167\r\nBFC-450 Matrix File\r\n;x\r\n");
+  expect_bad_material("bad_fluo_malformed_bfc", R"({"type": "fluorescent", "donaldson": "malformed.BFC"})",
+                      {"STOKES_material.donaldson", "malformed.BFC"});
+  expect_bad_material("bad_fluo_donaldson_json", R"({"type": "fluorescent", "donaldson": 3})",
+                      {"STOKES_material.donaldson", "string"});
+  expect_bad_material("bad_fluo_donaldson_empty", R"({"type": "fluorescent", "donaldson": ""})",
+                      {"STOKES_material.donaldson", "empty"});
+}
+
+TEST(StokesFluorescentErrors, ParametricForm) {
+  const std::string ex = R"("excitation": {"wavelengths": [400, 450, 500], "values": [0, 1, 0]})";
+  const std::string em = R"("emission": {"wavelengths": [500, 550, 600], "values": [0, 1, 0]})";
+  auto param = [&](const std::string& more) {
+    return R"({"type": "fluorescent", )" + ex + ", " + em + (more.empty() ? "" : ", " + more) + "}";
+  };
+  expect_bad_material("bad_fluo_yield", param(R"("yield": 1.5)"), {"STOKES_material.yield", "[0, 1]", "1.5"});
+  expect_bad_material("bad_fluo_yield_negative", param(R"("yield": -0.1)"),
+                      {"STOKES_material.yield", "[0, 1]"});
+  expect_bad_material("bad_fluo_yield_json", param(R"("yield": "high")"),
+                      {"STOKES_material.yield", "number"});
+  expect_bad_material("bad_fluo_yield_missing", param(""), {"STOKES_material.yield", "missing"});
+  expect_bad_material("bad_fluo_emission_missing", R"({"type": "fluorescent", "yield": 0.5, )" + ex + "}",
+                      {"STOKES_material.emission", "missing"});
+  expect_bad_material("bad_fluo_reflectance", param(R"("yield": 0.5, "reflectance": 1.2)"),
+                      {"STOKES_material.reflectance", "[0, 1]"});
+  expect_bad_material("bad_fluo_negative_emission",
+                      R"({"type": "fluorescent", "yield": 0.5, "emission": -1, )" + ex + "}",
+                      {"STOKES_material.emission", "negative"});
+  expect_bad_material("bad_fluo_dark_excitation",
+                      R"({"type": "fluorescent", "yield": 0.5, "excitation": 0, )" + em + "}",
+                      {"STOKES_material.excitation", "nowhere positive"});
+  expect_bad_material("bad_fluo_grid_size", param(R"("yield": 0.5, "grid": [400, 700])"),
+                      {"STOKES_material.grid", "3 numbers"});
+  expect_bad_material("bad_fluo_grid_order", param(R"("yield": 0.5, "grid": [700, 400, 10])"),
+                      {"STOKES_material.grid", "hi_nm"});
+  expect_bad_material("bad_fluo_grid_step", param(R"("yield": 0.5, "grid": [400, 700, 0])"),
+                      {"STOKES_material.grid", "step_nm"});
+  expect_bad_material("bad_fluo_grid_huge", param(R"("yield": 0.5, "grid": [300, 800, 0.01])"),
+                      {"STOKES_material.grid", "at most"});
+}
+
+TEST(StokesFluorescentErrors, FormsAndKeys) {
+  expect_bad_material("bad_fluo_both",
+                      R"({"type": "fluorescent", "donaldson": "bfc450:HERPICER", "yield": 0.5})",
+                      {"STOKES_material.yield", "\"donaldson\"", "not both"});
+  expect_bad_material("bad_fluo_both_reflectance",
+                      R"({"type": "fluorescent", "donaldson": "bfc450:HERPICER", "reflectance": 0.5})",
+                      {"STOKES_material.reflectance", "not both"});
+  expect_bad_material(
+      "bad_fluo_neither", R"({"type": "fluorescent"})",
+      {"STOKES_material.donaldson", "missing", "bfc450:", "\"excitation\", \"emission\" and \"yield\""});
+  expect_bad_material("bad_fluo_unknown_key",
+                      R"({"type": "fluorescent", "donaldson": "bfc450:HERPICER", "roughness": 0.1})",
+                      {"STOKES_material.roughness", "unknown parameter", "donaldson", "yield"});
+}
+
+TEST(StokesFluorescent, MatrixWarningsReachSceneWarnings) {
+  // Three anti-Stokes entries (emission below excitation) and two negatives.
+  write_file("noisy.csv", small_donaldson_csv({{0.5, 0.02, -0.07, 0, 0},
+                                               {-0.01, 0.5, 0, 0.01, 0},
+                                               {0.1, 0, 0.5, 0, 0},
+                                               {-0.03, 0.1, 0, 0.5, 0},
+                                               {0, 0, 0, 0, 0.5}}));
+  json doc = with_material(
+      triangle_scene(),
+      {{"name", "noisy dye"},
+       {"extensions", {{"STOKES_material", {{"type", "fluorescent"}, {"donaldson", "noisy.csv"}}}}}});
+  Scene s = load_gltf(write_scene("fluo_noisy.gltf", doc));
+  ASSERT_EQ(s.warnings.size(), 2u);
+  for (const auto& w : s.warnings)
+    expect_contains(
+        w, {"fluo_noisy.gltf", "material 'noisy dye' (index 0)", "STOKES_material.donaldson", "noisy.csv"});
+  EXPECT_EQ(warnings_with(s, {"dropped 3"}).size(), 1u);
+  EXPECT_EQ(warnings_with(s, {"clamped 2"}).size(), 1u);
+  const ReradiationMatrix& r = *s.materials.at(0).reradiation;
+  EXPECT_EQ(r.at(0, 2), 0.0);  // anti-Stokes dropped
+  EXPECT_EQ(r.at(3, 0), 0.0);  // negative clamped
+  EXPECT_EQ(r.at(2, 0), 0.1);  // kept
+  EXPECT_DOUBLE_EQ(s.materials[0].reflectance(420), 0.5);
+
+  // A clean matrix warns about nothing.
+  write_file("clean.csv", small_donaldson_csv({{0.5, 0, 0, 0, 0},
+                                               {0, 0.5, 0, 0, 0},
+                                               {0.1, 0, 0.5, 0, 0},
+                                               {0, 0.1, 0, 0.5, 0},
+                                               {0, 0, 0, 0, 0.5}}));
+  s = load_fluorescent_scene("fluo_clean", {{"type", "fluorescent"}, {"donaldson", "clean.csv"}});
+  EXPECT_TRUE(s.warnings.empty());
+}
+
 // ---- bad files --------------------------------------------------------------------------------
 TEST(SceneFileErrors, MissingAndMalformedFiles) {
   expect_contains(input_error([&] { load_gltf(temp_dir() / "does_not_exist.gltf"); }),
@@ -1090,9 +1374,17 @@ TEST(SceneExamples, EveryDocsExampleLoads) {
     bool lit = !s.lights.empty() || s.environment.has_value();
     for (const auto& m : s.materials) lit |= m.emissive;
     EXPECT_TRUE(lit);
-    for (const auto& w : s.warnings) ADD_FAILURE() << "warning: " << w;
+    for (const auto& w : s.warnings) {
+      // The shipped measured Donaldson matrices are cleaned at load time (negatives clamped,
+      // anti-Stokes entries dropped) and say so; any other warning is a fault of the example.
+      const bool shipped_matrix_cleaned =
+          w.find("STOKES_material.donaldson") != std::string::npos &&
+          w.find("bispectral_BFC450") != std::string::npos &&
+          (w.find(": clamped ") != std::string::npos || w.find(": dropped ") != std::string::npos);
+      if (!shipped_matrix_cleaned) ADD_FAILURE() << "warning: " << w;
+    }
   }
-  EXPECT_GE(count, 8);
+  EXPECT_GE(count, 9);
 }
 
 const Material& material_named(const Scene& s, const std::string& name) {
@@ -1120,6 +1412,23 @@ TEST(SceneExamples, PolarizerAndSheetsExamples) {
   EXPECT_NEAR(material_named(s, "rotator 90").rotation_rad, kPi / 2, 1e-12);
   EXPECT_EQ(material_named(s, "nd 50%").type, MaterialType::kFilter);
   EXPECT_DOUBLE_EQ(material_named(s, "nd 50%").transmittance(550), 0.5);
+}
+
+TEST(SceneExamples, FluorescentExample) {
+  Scene s = load_gltf(kExamples / "fluorescent.gltf");
+  const Material& floor = material_named(s, "floor");
+  EXPECT_EQ(floor.type, MaterialType::kFluorescent);
+  ASSERT_TRUE(floor.reradiation);
+  EXPECT_EQ(floor.reradiation->values, named_reradiation("bfc450:HERPICER").values);
+  const Material& dye = material_named(s, "rhodamine 6G");
+  EXPECT_EQ(dye.type, MaterialType::kFluorescent);
+  ASSERT_TRUE(dye.reradiation);
+  EXPECT_GT(dye.reradiation->fluorescent_energy(530), 0.0);
+  const Material& raw = material_named(s, "polymer green");
+  EXPECT_EQ(raw.type, MaterialType::kFluorescent);
+  ASSERT_TRUE(raw.reradiation);
+  EXPECT_EQ(raw.reradiation->values, named_reradiation("bfc450:POLGREE").values);
+  EXPECT_TRUE(material_named(s, "light").emissive);
 }
 
 TEST(SceneExamples, CameraFiltersExample) {

@@ -228,6 +228,18 @@ def main():
          (stokes("analyser 90", type="polarizer", axis=axis_at(90)), (0, 0.3, -0.2), (2.0, 0.6))],
         ["STOKES_material"]))
 
+    write("fluorescent.gltf", stage(
+        "fluorescent: a floor of a measured fluorescent pigment (bfc450:HERPICER), a parametric "
+        "rhodamine 6G dye and a measured green pigment from a raw .BFC file, under a D65 light",
+        stokes("floor", type="fluorescent", donaldson="bfc450:HERPICER"),
+        [(stokes("rhodamine 6G", type="fluorescent", reflectance=0.1,
+                 excitation={"file": "../../data/fluorescence/rhodamine6G_EtOH.csv", "column": 1},
+                 emission={"file": "../../data/fluorescence/rhodamine6G_EtOH.csv", "column": 2},
+                 **{"yield": 0.95}), -0.6),
+         (stokes("polymer green", type="fluorescent",
+                 donaldson="../../data/fluorescence/bispectral_BFC450/POLGREE.BFC"), 0.6)],
+        D65_LIGHT, ["STOKES_material"]))
+
     write("camera_filters.gltf", stage(
         "camera filters: smooth glass and gold under a dim sky, seen through a horizontal polariser "
         "(camera 'horizontal', the default), a vertical one, a circular analyser, or nothing",

@@ -55,17 +55,19 @@ const char* kRenderUsage =
     "usage: stokes render SCENE [-o OUT.exr] [--spp N] [--res WxH] [--max-depth D] [--seed S]\n"
     "                    [--device D] [--wavelengths 4|8|16] [--bands START:END:STEP]\n"
     "                    [--exposure EV] [--camera NAME] [--polarization on|off]\n"
+    "                    [--fluorescence on|off]\n"
     "                    [--filter SPEC]... [--stokes] [--polvis] [--quiet]\n"
     "  --stokes            write S0..S3 for every band (and S1.R .. S3.B) to the EXR\n"
     "  --polvis            also write OUT.dop.png, OUT.aolp.png, OUT.circular.png (implies --stokes)\n"
     "  --polarization off  the non-polarising renderer (unpolarised Fresnel, polarisers as 50 % grey)\n"
+    "  --fluorescence off  fluorescent materials reflect their elastic part only (the matrix diagonal)\n"
     "  --filter SPEC       camera filter, repeatable, replaces the scene camera's:\n"
     "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n";
 
 int cmd_render(const std::vector<std::string>& argv) {
   Args args(argv,
             {"-o", "--spp", "--res", "--max-depth", "--seed", "--device", "--wavelengths", "--bands", "--exposure",
-             "--camera", "--local-size", "--polarization", "--filter"},
+             "--camera", "--local-size", "--polarization", "--fluorescence", "--filter"},
             {"--quiet", "--help", "--stokes", "--polvis"}, {"--filter"});
   if (args.flag("--help")) {
     std::fputs(kRenderUsage, stdout);
@@ -93,6 +95,9 @@ int cmd_render(const std::vector<std::string>& argv) {
   const std::string pol = args.string_or("--polarization", "on");
   if (pol != "on" && pol != "off") throw UsageError("--polarization must be on or off, got '" + pol + "'");
   rs.polarisation = pol == "on";
+  const std::string fluo = args.string_or("--fluorescence", "on");
+  if (fluo != "on" && fluo != "off") throw UsageError("--fluorescence must be on or off, got '" + fluo + "'");
+  rs.fluorescence = fluo == "on";
   const bool polvis = args.flag("--polvis");
   rs.stokes = args.flag("--stokes") || polvis;
   const std::vector<std::string> filter_specs = args.values("--filter");
@@ -141,6 +146,8 @@ int cmd_render(const std::vector<std::string>& argv) {
   film.metadata["stokes:seed"] = std::to_string(rs.seed);
   film.metadata["stokes:pixelFilter"] = "box";
   film.metadata["stokes:polarization"] = tracer.polarised() ? "on" : (rs.polarisation ? "on (nothing polarises)" : "off");
+  film.metadata["stokes:fluorescence"] =
+      tracer.fluorescent() ? "on" : (rs.fluorescence ? "on (nothing fluoresces)" : "off");
   // the EXR and its previews are one result: if a preview fails, the EXR goes too
   write_exr(out, film, layers);
   const fs::path png = preview_path_for(out);

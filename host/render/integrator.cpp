@@ -9,17 +9,26 @@
 namespace stokes {
 
 namespace {
-size_t pool_size_for(const RenderSettings& s) {
+// The pool holds one path per pixel of a run, at most max_pool, and at most what fits in a
+// quarter of the device's memory (the fluorescent state's crosstalk matrices take N² floats
+// per path); never below 4096 paths (an allocation failure then names the buffer).
+size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, bool polarised, bool fluorescent) {
   if (s.width <= 0 || s.height <= 0) throw UsageError("the image size must be positive");
-  return std::min((size_t)s.width * s.height, std::max<size_t>(s.max_pool, 1));
+  size_t pool = std::min((size_t)s.width * s.height, std::max<size_t>(s.max_pool, 1));
+  const size_t per_path = PathPool::bytes_per_path(s.wavelengths, polarised, s.stokes ? 4 : 1, fluorescent);
+  const uint64_t mem = device.info().global_memory;
+  if (mem > 0) pool = std::min(pool, std::max<size_t>(4096, (size_t)(mem / 4 / per_path)));
+  return pool;
 }
-StageOptions stage_options(const RenderSettings& s, bool polarised) {
+StageOptions stage_options(const RenderSettings& s, bool polarised, bool fluorescent) {
   StageOptions o;
   o.wavelengths = s.wavelengths;
   o.local_size = s.local_size;
   o.polarisation = polarised;
   o.rows = s.stokes ? 4 : 1;
   o.depolarised_return = s.depolarised_return;
+  o.fluorescence = fluorescent;
+  o.state_stats = s.state_stats;
   return o;
 }
 }  // namespace
@@ -27,13 +36,15 @@ StageOptions stage_options(const RenderSettings& s, bool polarised) {
 PathTracer::PathTracer(ComputeDevice& device, const Scene& scene, const SceneBuffers& buffers,
                        const RenderSettings& settings)
     : polarised_(settings.polarisation && buffers.tables.has_polarising),
+      fluorescent_(settings.fluorescence && buffers.tables.has_fluorescent),
       rows_(settings.stokes ? 4 : 1),
       device_(device),
       scene_(scene),
       buffers_(buffers),
       settings_(settings),
-      stages_(device, buffers, stage_options(settings, polarised_)),
-      pool_(device, pool_size_for(settings), settings.wavelengths, polarised_, rows_) {
+      stages_(device, buffers, stage_options(settings, polarised_, fluorescent_)),
+      pool_(device, pool_size_for(settings, device, polarised_, fluorescent_), settings.wavelengths, polarised_,
+            rows_, fluorescent_) {
   const ProgramOptions& po = stages_.program_options();
   sort_prog_ = build_program(device, "sort.cl", po);
   shade_prog_ = build_program(device, "shade.cl", po);
@@ -64,6 +75,13 @@ PathTracer::PathTracer(ComputeDevice& device, const Scene& scene, const SceneBuf
       }
       shade_used_[SHADE_CONDUCTOR] = shade_used_[SHADE_DIELECTRIC] = false;
     }
+  }
+  // the fluorescent state's kernel only for scenes with fluorescent materials
+  if (fluorescent_) {
+    shade_fluo_prog_ = build_program(device, "shade_fluorescent.cl", po);
+    build_ms_ += shade_fluo_prog_.build_ms;
+    shade_[SHADE_FLUORESCENT] = make_kernel(shade_fluo_prog_, "shade_fluorescent");
+    shade_used_[SHADE_FLUORESCENT] = true;
   }
   connect_ = make_kernel(connect_prog, "connect_shadow_rays");
   accumulate_ = make_kernel(accumulate_prog_, "accumulate_film");
@@ -121,9 +139,13 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
       k.setArg(a++, pool_.shadow_d);
       k.setArg(a++, pool_.shadow_path);
       k.setArg(a++, pool_.shadow_contrib);
+      if (f == SHADE_FLUORESCENT) {
+        k.setArg(a++, buffers_.fluorescence);
+        a = pool_.set_fluo_args(k, a);
+      }
       static const char* names[QUEUE_SHADE_COUNT] = {"shade_diffuse",       "shade_conductor",      "shade_dielectric",
                                                      "shade_sheet",         "shade_pol_conductor",  "shade_pol_dielectric",
-                                                     "shade_pol_diffuse"};
+                                                     "shade_pol_diffuse",   "shade_fluorescent"};
       stages_.launch(k, names[f], count);
     }
 
@@ -137,6 +159,7 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
     connect_.setArg(a++, buffers_.bvh_nodes);
     connect_.setArg(a++, buffers_.bvh_packs);
     connect_.setArg(a++, pool_.radiance);
+    connect_.setArg(a++, pool_.fluo_radiance);
     stages_.launch(connect_, "connect_shadow_rays", count);
 
     cl_int counts[QUEUE_COUNT];
@@ -145,6 +168,8 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
     counters_.bounces++;
     counters_.occupancy_sum += (double)rays / pool_.size;
     counters_.shadow_rays += (uint64_t)counts[QUEUE_SHADOW];
+    for (int f = 0; f < QUEUE_SHADE_COUNT; ++f) counters_.shade_paths[f] += (uint64_t)counts[QUEUE_SHADE + f];
+    for (int s = 0; s < 4; ++s) counters_.state_paths[s] += (uint64_t)counts[QUEUE_STATE + s];
     const uint32_t next = (uint32_t)counts[QUEUE_NEXT];
     if (next == 0) break;
     counters_.bounce_rays += next;
@@ -164,6 +189,7 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
   accumulate_.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
   accumulate_.setArg(a++, film_bands_);
   accumulate_.setArg(a++, film_xyz_);
+  a = pool_.set_fluo_args(accumulate_, a);
   stages_.launch(accumulate_, "accumulate_film", count);
   stages_.sync();
 }

@@ -30,6 +30,9 @@ struct RenderSettings {
   bool stokes = false;       // record S0..S3 (four Mueller rows per polarised path)
   bool depolarised_return = true;  // diffuse returns a polarised path to the plain state
                                    // (1 row only; false keeps it polarised, to measure it)
+  bool fluorescence = true;  // the fluorescent path state, where the scene has fluorescent
+                             // materials; false: they reflect their elastic part only (diffuse)
+  bool state_stats = false;  // count the paths of each state per bounce (RenderCounters::state_paths)
   bool polarisation = true;  // the polarised path state, where the scene has polarising parts;
                              // false: the non-polarising renderer (unpolarised Fresnel,
                              // polarizers as grey filters, retarders/rotators transparent)
@@ -42,6 +45,10 @@ struct RenderCounters {
   uint64_t shadow_rays = 0;
   uint64_t bounces = 0;       // extend launches
   double occupancy_sum = 0.0; // Σ over bounces of (rays in the queue / pool size)
+  // Path vertices by state, with RenderSettings::state_stats: plain, polarised,
+  // fluorescent, both (every path the sort stage sees, per bounce).
+  uint64_t state_paths[4] = {};
+  uint64_t shade_paths[QUEUE_SHADE_COUNT] = {};  // work items of each shade kernel
   uint64_t rays() const { return camera_rays + bounce_rays + shadow_rays; }
 };
 
@@ -64,11 +71,13 @@ class PathTracer {
   double build_ms() const { return build_ms_; }
   size_t pool_size() const { return pool_.size; }
   bool polarised() const { return polarised_; }  // the polarised state is built and running
+  bool fluorescent() const { return fluorescent_; }  // the fluorescent state is built and running
 
  private:
   void run(uint32_t first_sample, uint32_t count);
 
   bool polarised_;
+  bool fluorescent_;
   int rows_;
   ComputeDevice& device_;
   const Scene& scene_;
@@ -76,7 +85,7 @@ class PathTracer {
   RenderSettings settings_;
   TraversalStages stages_;
   PathPool pool_;
-  BuiltProgram sort_prog_, shade_prog_, shade_pol_prog_, accumulate_prog_;
+  BuiltProgram sort_prog_, shade_prog_, shade_pol_prog_, shade_fluo_prog_, accumulate_prog_;
   cl::Kernel sort_, shade_[QUEUE_SHADE_COUNT], connect_, accumulate_;
   bool shade_used_[QUEUE_SHADE_COUNT] = {};  // which shade kernels this scene needs
   cl::Buffer film_bands_, film_xyz_;

@@ -4,8 +4,18 @@
 
 namespace stokes {
 
-PathPool::PathPool(ComputeDevice& device, size_t paths, int nwl, bool pol, int nrows)
-    : size(paths), wavelengths(nwl), rows(nrows), polarised(pol) {
+size_t PathPool::bytes_per_path(int nwl, bool pol, int nrows, bool fluo) {
+  const size_t f4 = sizeof(cl_float4), f = sizeof(cl_float), i = sizeof(cl_int);
+  size_t b = 3 * f4 + 4 * sizeof(cl_uint) + 2 * nwl * f + nwl * nrows * f + f;  // path state
+  b += 2 * i + QUEUE_SHADE_COUNT * i;                                            // queues
+  b += 2 * f4 + i + nwl * nrows * f + sizeof(cl_uint);                           // shadow rays
+  if (pol) b += nwl * nrows * f4 + f4;
+  if (fluo) b += nwl * f + 2 * nrows * nwl * f + (size_t)nwl * nwl * f;
+  return b;
+}
+
+PathPool::PathPool(ComputeDevice& device, size_t paths, int nwl, bool pol, int nrows, bool fluo)
+    : size(paths), wavelengths(nwl), rows(nrows), polarised(pol), fluorescent(fluo) {
   auto make = [&](size_t bytes, const char* what) {
     bytes_ += bytes;
     return device.buffer(bytes, std::string("the path pool's ") + what);
@@ -25,6 +35,10 @@ PathPool::PathPool(ComputeDevice& device, size_t paths, int nwl, bool pol, int n
   // without the polarised state the kernels never touch these: a token buffer each
   row = make(pol ? paths * nwl * nrows * f4 : f4, "Mueller rows");
   frame = make(pol ? paths * f4 : f4, "Stokes frames");
+  fluo_lambda = make(fluo ? paths * nwl * f : f, "camera-side wavelengths");
+  fluo_column = make(fluo ? paths * nwl * nrows * f : f, "camera-side filters");
+  fluo_radiance = make(fluo ? paths * nwl * nrows * f : f, "camera-side radiance");
+  crosstalk = make(fluo ? paths * nwl * nwl * f : f, "crosstalk matrices");
   ray_queue = make(paths * i, "ray queue");
   next_queue = make(paths * i, "next ray queue");
   for (auto& q : shade_queue) q = make(paths * i, "shade queue");
@@ -51,6 +65,14 @@ int PathPool::set_args(cl::Kernel& k, int a) const {
   k.setArg(a++, prev_pdf);
   k.setArg(a++, row);
   k.setArg(a++, frame);
+  return a;
+}
+
+int PathPool::set_fluo_args(cl::Kernel& k, int a) const {
+  k.setArg(a++, fluo_lambda);
+  k.setArg(a++, fluo_column);
+  k.setArg(a++, fluo_radiance);
+  k.setArg(a++, crosstalk);
   return a;
 }
 

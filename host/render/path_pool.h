@@ -25,6 +25,11 @@ struct PathPool {
   cl::Buffer row;                              // float4, wavelengths × P (polarised state only)
   cl::Buffer frame;                            // float4 (polarised state only)
   bool polarised = false;                      // row/frame allocated
+  // fluorescent state (FLUO_POOL_PARAMS order; token buffers without it)
+  cl::Buffer fluo_lambda;                      // float, wavelengths × P
+  cl::Buffer fluo_column, fluo_radiance;       // float, rows × wavelengths × P
+  cl::Buffer crosstalk;                        // float, wavelengths² × P
+  bool fluorescent = false;                    // the fluorescent state is allocated
   // queues
   cl::Buffer ray_queue;     // int, path indices needing extension
   cl::Buffer next_queue;    // int, paths queued by the shade stage for the next bounce
@@ -35,12 +40,18 @@ struct PathPool {
   cl::Buffer shadow_contrib;      // float, wavelengths × P
   cl::Buffer shadow_visible;      // uint, written by connect_any_hit
 
-  // `polarised`: allocate the polarised state's Mueller rows and frames.
-  PathPool(ComputeDevice& device, size_t paths, int wavelengths, bool polarised = false, int rows = 1);
+  // `polarised`: allocate the polarised state's Mueller rows and frames; `fluorescent`:
+  // the fluorescent state's buffers.
+  PathPool(ComputeDevice& device, size_t paths, int wavelengths, bool polarised = false, int rows = 1,
+           bool fluorescent = false);
+  // Bytes per path slot of a pool with these settings (for sizing the pool).
+  static size_t bytes_per_path(int wavelengths, bool polarised, int rows, bool fluorescent);
   size_t bytes() const { return bytes_; }
   // Sets the PATH_POOL_PARAMS arguments of `k` from argument `index` on; returns the
   // index after them.
   int set_args(cl::Kernel& k, int index) const;
+  // The same for FLUO_POOL_PARAMS.
+  int set_fluo_args(cl::Kernel& k, int index) const;
   // After a bounce: the next queue becomes the ray queue (buffers swap on the host).
   void swap_ray_queues() { std::swap(ray_queue, next_queue); }
 

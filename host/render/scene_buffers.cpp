@@ -33,6 +33,7 @@ SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& 
   b.lights = device.upload(b.tables.lights, "the lights");
   b.prim_light = device.upload(b.tables.prim_light, "the emitter map");
   b.camera_filters = device.upload(b.tables.camera_filters, "the camera filters");
+  b.fluorescence = device.upload(b.tables.fluorescence, "the fluorescence matrices");
   return b;
 }
 

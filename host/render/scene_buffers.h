@@ -22,6 +22,7 @@ struct SceneBuffers {
   cl::Buffer lights;      // DeviceLight
   cl::Buffer prim_light;  // int per triangle
   cl::Buffer camera_filters;  // DeviceMaterial per camera filter
+  cl::Buffer fluorescence;    // float: the fluorescent materials' matrix blocks
   size_t triangle_count = 0;
   int stack_size = 0;     // the BVH's traversal stack need (-D BVH_STACK_SIZE)
   SceneTables tables;     // the host copy of what was uploaded

@@ -1,8 +1,10 @@
 #include "render/scene_tables.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
+#include "render/fluorescence_tables.h"
 #include "spectra/colour.h"
 
 namespace stokes {
@@ -27,7 +29,7 @@ double table_integral(const std::vector<float>& table, int row) {
 }  // namespace
 
 SceneTables build_scene_tables(const Scene& scene) {
-  static_assert(sizeof(DeviceMaterial) == 96, "DeviceMaterial must match the kernels' layout");
+  static_assert(sizeof(DeviceMaterial) == 128, "DeviceMaterial must match the kernels' layout");
   static_assert(sizeof(DeviceLight) == 64, "DeviceLight must match the kernels' layout");
   SceneTables t;
   const CieObserver& cie = cie1931();
@@ -62,6 +64,13 @@ SceneTables build_scene_tables(const Scene& scene) {
         break;
       case MaterialType::kEmitter:
         d.type = MATERIAL_EMITTER;
+        break;
+      case MaterialType::kFluorescent:
+        if (!m.reradiation)
+          throw InputError(scene.source + ": fluorescent material '" + m.name + "' has no re-radiation matrix");
+        d.type = MATERIAL_FLUORESCENT;
+        d.reflectance = add_spectrum(t.spectra, m.reradiation->reflectance());
+        t.has_fluorescent = true;
         break;
       case MaterialType::kPolarizer:
       case MaterialType::kRetarder:
@@ -167,6 +176,25 @@ SceneTables build_scene_tables(const Scene& scene) {
   }
   double total = 0.0;
   for (double p : power) total += p;
+
+  // the fluorescent materials, now that the scene's light spectrum is known
+  if (t.has_fluorescent) {
+    CellSpectrum light_cells(SPECTRUM_SAMPLES - 1, 0.0);
+    for (size_t i = 0; i < t.lights.size(); ++i) {
+      const double integral = table_integral(t.spectra, t.lights[i].spectrum);
+      if (!(integral > 0.0) || !(power[i] > 0.0)) continue;
+      const float* row = &t.spectra[(size_t)t.lights[i].spectrum * SPECTRUM_SAMPLES];
+      for (int k = 0; k + 1 < SPECTRUM_SAMPLES; ++k)
+        light_cells[k] += power[i] / integral * 0.5 * (row[k] + row[k + 1]);
+    }
+    double peak = 0.0;
+    for (double v : light_cells) peak = std::max(peak, v);
+    for (double& v : light_cells) v = peak > 0.0 ? v / peak : 0.0;
+    for (size_t i = 0; i < scene.materials.size(); ++i)
+      if (scene.materials[i].type == MaterialType::kFluorescent)
+        add_fluorescent_material(*scene.materials[i].reradiation, light_cells, t.materials[i], t.fluorescence,
+                                 t.spectra);
+  }
   t.total_power = total;
   double cdf = 0.0;
   for (size_t i = 0; i < t.lights.size(); ++i) {

@@ -24,6 +24,9 @@ struct SceneTables {
   bool has_polarising = false;  // any material or camera filter that polarises (Fresnel
                                 // surfaces, polarizers, retarders, rotators)
   bool has_sheets = false;      // any sheet material
+  bool has_fluorescent = false; // any fluorescent material
+  std::vector<float> fluorescence;  // the fluorescent materials' matrix blocks
+                                    // (render/fluorescence_tables.h)
   std::vector<DeviceMaterial> camera_filters;  // the camera's filters, scene to sensor
   std::vector<std::string> warnings;
 

@@ -23,6 +23,8 @@ TraversalStages::TraversalStages(ComputeDevice& device, const SceneBuffers& scen
   options_.defines["STOKES_POLARISATION"] = options.polarisation ? "1" : "0";
   options_.defines["STOKES_ROWS"] = std::to_string(options.rows);
   options_.defines["STOKES_DEPOLARISED_RETURN"] = options.depolarised_return ? "1" : "0";
+  options_.defines["STOKES_FLUORESCENCE"] = options.fluorescence ? "1" : "0";
+  options_.defines["STOKES_STATE_STATS"] = options.state_stats ? "1" : "0";
   // T(a), T(b) of kernels/wavelength.h for the sensor range, as literals
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.9ef", std::tanh(0.0072 * (360.0 - 538.0)));

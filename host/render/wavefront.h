@@ -24,6 +24,8 @@ struct StageOptions {
   bool polarisation = false;  // build the polarised state (-D STOKES_POLARISATION=1)
   int rows = 1;               // Stokes components recorded (-D STOKES_ROWS): 1 or 4
   bool depolarised_return = true;  // -D STOKES_DEPOLARISED_RETURN
+  bool fluorescence = false;       // build the fluorescent state (-D STOKES_FLUORESCENCE=1)
+  bool state_stats = false;        // sort counts the paths of each state (-D STOKES_STATE_STATS=1)
 };
 
 // Per-kernel device time from OpenCL profiling events, accumulated over launches.

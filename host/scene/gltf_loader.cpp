@@ -292,7 +292,7 @@ class Loader {
 
   Material convert_material(int index) {
     const tg::Material& gm = model_.materials[size_t(index)];
-    JsonContext ctx{file_, material_label(index), base_dir_};
+    JsonContext ctx{file_, material_label(index), base_dir_, &scene_.warnings};
     const json exts = parse_ext(gm.extensions_json_string);
     Material m;
     m.name = gm.name.empty() ? "material " + std::to_string(index) : gm.name;

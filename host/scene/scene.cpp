@@ -12,6 +12,7 @@ const char* material_type_name(MaterialType t) {
     case MaterialType::kRetarder: return "retarder";
     case MaterialType::kRotator: return "rotator";
     case MaterialType::kFilter: return "filter";
+    case MaterialType::kFluorescent: return "fluorescent";
   }
   return "unknown";
 }

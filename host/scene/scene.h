@@ -10,7 +10,9 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <memory>
 
+#include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
 
 namespace stokes {
@@ -27,6 +29,9 @@ enum class MaterialType : uint32_t {
   kRetarder = 5,    // linear retarder: fast `axis`, `retardance_rad` at `retardance_wavelength`
   kRotator = 6,     // optical activity (circular retarder): `rotation_rad`
   kFilter = 7,      // non-polarising filter: `transmittance`
+  // Lambertian in both lobes, with fluorescent re-radiation: `reradiation` (its diagonal,
+  // the elastic reflectance, is also copied into `reflectance`).
+  kFluorescent = 8,
 };
 const char* material_type_name(MaterialType t);
 
@@ -69,6 +74,10 @@ struct Material {
   double retardance_wavelength = 0.0;  // nm; 0 = the same retardance at every wavelength,
                                        // else δ(λ) = retardance_rad · retardance_wavelength / λ
   double rotation_rad = 0.0;         // rotator: counter-clockwise as seen toward the source
+
+  // fluorescent: the re-radiation matrix, cleaned and energy-checked at load time
+  // (spectra/reradiation.h); its warnings are copied into Scene::warnings
+  std::shared_ptr<const ReradiationMatrix> reradiation;
 };
 
 // An optical element in front of the camera (STOKES_camera.filters, or --filter).

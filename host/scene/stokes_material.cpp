@@ -1,10 +1,12 @@
 #include "scene/stokes_material.h"
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "common/error.h"
 #include "spectra/colour.h"
+#include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
 
 namespace stokes {
@@ -16,6 +18,14 @@ void JsonContext::fail(const std::string& field, const std::string& problem) con
   if (!object.empty()) msg += object + ": ";
   if (!field.empty()) msg += field + ": ";
   throw InputError(msg + problem);
+}
+
+void JsonContext::warn(const std::string& field, const std::string& what) const {
+  if (!warnings) return;
+  std::string msg = file + ": ";
+  if (!object.empty()) msg += object + ": ";
+  if (!field.empty()) msg += field + ": ";
+  warnings->push_back(msg + what);
 }
 
 namespace {
@@ -179,8 +189,12 @@ class Params {
       : obj_(obj), ctx_(ctx), prefix_(std::move(prefix)) {}
 
   std::string field(const std::string& key) const { return prefix_ + "." + key; }
+  const std::string& prefix() const { return prefix_; }
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
     ctx_.fail(field(key), problem);
+  }
+  void warn(const std::string& key, const std::string& what) const {
+    ctx_.warn(key.empty() ? prefix_ : field(key), what);
   }
   bool has(const char* key) const { return obj_.contains(key); }
   const json& required(const char* key, const std::string& why = "") const {
@@ -380,6 +394,100 @@ void parse_filter(const Params& p, Material& m) {
   m.transmittance = transmittance(p, true);
 }
 
+// ---- fluorescent: Lambertian reflection plus re-radiation (spectra/reradiation.h) -----------
+// The parametric form's keys; "donaldson" excludes all of them.
+const char* const kParametricKeys[] = {"excitation", "emission", "yield", "reflectance", "grid"};
+// The most wavelengths a parametric grid may have (the matrix holds their square).
+constexpr double kMaxGridPoints = 1001;
+
+WavelengthGrid wavelength_grid(const Params& p) {
+  WavelengthGrid g;
+  if (!p.has("grid")) return g;
+  std::vector<double> v = number_array(p.required("grid"), p.ctx(), p.field("grid"));
+  if (v.size() != 3)
+    p.fail("grid", "expected 3 numbers [lo_nm, hi_nm, step_nm], got " + std::to_string(v.size()));
+  g.lo_nm = v[0];
+  g.hi_nm = v[1];
+  g.step_nm = v[2];
+  if (!(g.lo_nm > 0.0)) p.fail("grid", "lo_nm must be > 0, got " + fmt(g.lo_nm));
+  if (!(g.hi_nm > g.lo_nm))
+    p.fail("grid", "hi_nm must be greater than lo_nm, got [" + fmt(g.lo_nm) + ", " + fmt(g.hi_nm) + "]");
+  if (!(g.step_nm > 0.0)) p.fail("grid", "step_nm must be > 0, got " + fmt(g.step_nm));
+  if ((g.hi_nm - g.lo_nm) / g.step_nm + 1.0 > kMaxGridPoints)
+    p.fail("grid", "at most " + fmt(kMaxGridPoints) + " wavelengths allowed, [" + fmt(g.lo_nm) + ", " +
+                       fmt(g.hi_nm) + ", " + fmt(g.step_nm) + "] gives " +
+                       fmt(std::floor((g.hi_nm - g.lo_nm) / g.step_nm) + 1.0));
+  return g;
+}
+
+// Fails naming `key` when spectrum `s` is nowhere positive at the grid's wavelengths.
+void require_positive_on_grid(const Params& p, const char* key, const Spectrum& s, const WavelengthGrid& g) {
+  for (int k = 0;; ++k) {
+    const double l = g.lo_nm + k * g.step_nm;
+    if (l > g.hi_nm + 1e-9) break;
+    if (s(l) > 0.0) return;
+  }
+  p.fail(key, "is nowhere positive on the wavelength grid " + fmt(g.lo_nm) + "-" + fmt(g.hi_nm) +
+                  " nm (step " + fmt(g.step_nm) + " nm)");
+}
+
+ReradiationMatrix donaldson_matrix(const Params& p) {
+  const std::string src = p.string("donaldson");
+  if (src.empty()) p.fail("donaldson", "must not be empty");
+  const std::string named_prefix = "bfc450:";
+  if (src.compare(0, named_prefix.size(), named_prefix) == 0)
+    return p.lookup("donaldson", [&] { return named_reradiation(src); });
+  std::filesystem::path path = src;
+  if (path.is_relative()) path = p.ctx().base_dir / path;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    p.fail("donaldson", path.string() + ": " +
+                            (std::filesystem::exists(path, ec) ? "not a regular file" : "file not found") +
+                            " (give a Donaldson matrix file, .csv or raw .BFC, relative to the scene file, "
+                            "or a shipped measured material: " +
+                            join(named_reradiation_names()) + ")");
+  return p.lookup("donaldson", [&] { return load_reradiation_file(path); });
+}
+
+ReradiationMatrix parametric_matrix(const Params& p) {
+  const std::string why = "the parametric form needs \"excitation\", \"emission\" and \"yield\"";
+  const Spectrum excitation = p.spectrum("excitation", SpectrumRole::kEmission, why);
+  const Spectrum emission = p.spectrum("emission", SpectrumRole::kEmission, why);
+  const double yield = p.required_number("yield", why);
+  if (yield < 0.0 || yield > 1.0)
+    p.fail("yield",
+           "the quantum yield (photons emitted per photon absorbed) must lie in [0, 1], got " + fmt(yield));
+  const Spectrum reflectance =
+      p.has("reflectance") ? p.spectrum("reflectance", SpectrumRole::kReflectance) : Spectrum::constant(0.0);
+  const WavelengthGrid grid = wavelength_grid(p);
+  require_positive_on_grid(p, "excitation", excitation, grid);
+  require_positive_on_grid(p, "emission", emission, grid);
+  try {
+    return parametric_reradiation(reflectance, excitation, emission, yield, grid);
+  } catch (const InputError& e) {
+    p.ctx().fail(p.prefix(), e.what());
+  }
+}
+
+void parse_fluorescent(const Params& p, Material& m) {
+  m.type = MaterialType::kFluorescent;
+  const char* parametric = nullptr;
+  for (const char* k : kParametricKeys)
+    if (!parametric && p.has(k)) parametric = k;
+  if (p.has("donaldson") && parametric)
+    p.fail(parametric,
+           "give either \"donaldson\" or the parametric \"excitation\", \"emission\", \"yield\" "
+           "(with optional \"reflectance\", \"grid\"), not both");
+  if (!p.has("donaldson") && !parametric)
+    p.required("donaldson",
+               "a fluorescent material needs \"donaldson\" (a Donaldson matrix file, .csv or .BFC, or "
+               "\"bfc450:<NAME>\"), or \"excitation\", \"emission\" and \"yield\"");
+  ReradiationMatrix r = parametric ? parametric_matrix(p) : donaldson_matrix(p);
+  for (const std::string& w : r.warnings) p.warn(parametric ? "" : "donaldson", w);
+  m.reflectance = r.reflectance();
+  m.reradiation = std::make_shared<const ReradiationMatrix>(std::move(r));
+}
+
 // Fails naming `prefix.key` for the first key of `obj` besides "type" that is not in `keys`.
 void check_keys(const json& obj, const JsonContext& ctx, const std::string& prefix, const std::string& type,
                 const std::vector<std::string>& keys) {
@@ -409,6 +517,9 @@ const std::vector<TypeEntry>& type_table() {
       {"retarder", {"fast_axis", "axis", "retardance_deg", "waves", "wavelength"}, parse_retarder},
       {"rotator", {"angle_deg"}, parse_rotator},
       {"filter", {"transmittance"}, parse_filter},
+      {"fluorescent",
+       {"donaldson", "excitation", "emission", "yield", "reflectance", "grid"},
+       parse_fluorescent},
   };
   return table;
 }

@@ -22,7 +22,11 @@ struct JsonContext {
   std::string file;                // the scene file, as the user named it
   std::string object;              // "material 'gold' (index 2)"; may be empty
   std::filesystem::path base_dir;  // relative {"file": ...} spectra are looked up here
+  // Where warn() puts its messages (Scene::warnings); nullptr: warnings are dropped.
+  std::vector<std::string>* warnings = nullptr;
   [[noreturn]] void fail(const std::string& field, const std::string& problem) const;
+  // Appends "<file>: <object>: <field>: <what>" to *warnings (if set).
+  void warn(const std::string& field, const std::string& what) const;
 };
 
 // What a spectrum value stands for; decides the allowed range and how {"rgb": ...} uplifts.
@@ -40,7 +44,8 @@ Spectrum parse_spectrum_value(const nlohmann::json& value, SpectrumRole role, co
                               const std::string& field);
 
 // Fills `material` (keeping its name, resetting everything else) from a STOKES_material
-// object. Throws InputError (via ctx) on any problem, including unknown keys.
+// object. Throws InputError (via ctx) on any problem, including unknown keys. Things read
+// but repaired (a fluorescent matrix's cleaned entries) go to ctx.warnings.
 void parse_stokes_material(const nlohmann::json& ext, const JsonContext& ctx, Material& material);
 
 // The key a polarizer's or retarder's axis was given under in a STOKES_material object

@@ -31,8 +31,12 @@
 #define SHADE_POL_DIELECTRIC 5 /* Mueller rows, complex Fresnel */
 #define SHADE_POL_DIFFUSE 6    /* polarised paths at diffuse surfaces (4 Stokes rows, or
                                   with the depolarised return switched off) */
-#define QUEUE_SHADE_COUNT 7
-#define QUEUE_COUNT   (QUEUE_SHADE + QUEUE_SHADE_COUNT)
+#define SHADE_FLUORESCENT 7     /* fluorescent surfaces, any state (kernels/shade_fluorescent.cl) */
+#define QUEUE_SHADE_COUNT 8
+/* Path-state statistics (sort counts the paths it sees in each state when built with
+ * -D STOKES_STATE_STATS=1): QUEUE_STATE + (POLARISED ? 1 : 0) + (FLUORESCENT ? 2 : 0). */
+#define QUEUE_STATE   (QUEUE_SHADE + QUEUE_SHADE_COUNT)
+#define QUEUE_COUNT   (QUEUE_STATE + 4)
 
 #define HIT_NONE (-1) /* hit_prim of a ray that hit nothing */
 
@@ -57,12 +61,26 @@
  *                    and the scene has polarising parts.
  *   frame    float4  polarised state: xyz = the Stokes reference frame vector of light
  *                    arriving along the current ray (⊥ the ray; kernels/mueller.h)
- * Room for the fluorescent state (allocated only when a scene has fluorescent parts):
- * crosstalk (STOKES_NWL² floats) plus the light-side wavelengths per path.
+ *
+ * Fluorescent state (allocated only when fluorescence is on and the scene has fluorescent
+ * materials; kernels/shade_fluorescent.cl). After a path's first fluorescent event, lambda,
+ * beta/row, radiance and everything the other kernels see describe its LIGHT side: a plain
+ * (or polarised) path at the new wavelengths λ'_j, which the other kernels shade unchanged.
+ * What maps that light side onto the camera's wavelengths λ_i is kept here:
+ *   fluo_lambda    float  the camera-side wavelengths λ_i, LANE(i, p)
+ *   fluo_column    float  the camera side's response to unpolarised light a_c,i (Stokes
+ *                         column: the S0 entries of its rows), COMP(c, i, p)
+ *   fluo_radiance  float  camera-side radiance gathered so far R_c,i, COMP(c, i, p)
+ *   crosstalk      float  C_ij (light-side lane j to camera lane i), (i·N + j)·P + p
+ * The camera's radiance of the path is R_c,i + a_c,i Σ_j C_ij L_j, L = radiance (S0 of the
+ * light side: re-emitted light is unpolarised, so its other components stay 0); accumulate
+ * forms it once per path.
  *
  * Shadow queue entries (one per shadow ray):
  *   shadow_o float4  origin xyz, w = tmin;   shadow_d float4 direction xyz, w = tmax
- *   shadow_path int  the path the ray belongs to;  shadow_visible uint  1 = unoccluded
+ *   shadow_path int  the path the ray belongs to; ~path (< 0): its contribution is in the
+ *                    camera's wavelengths and goes to fluo_radiance (fluorescent vertices)
+ *   shadow_visible uint  1 = unoccluded
  *   shadow_contrib float  its contribution if unoccluded, laid out like radiance
  */
 

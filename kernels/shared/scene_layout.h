@@ -29,7 +29,11 @@
 #define MATERIAL_RETARDER 5
 #define MATERIAL_ROTATOR 6
 #define MATERIAL_FILTER 7
-#define MATERIAL_IS_SHEET(t) ((t) >= MATERIAL_POLARIZER)
+#define MATERIAL_IS_SHEET(t) ((t) >= MATERIAL_POLARIZER && (t) <= MATERIAL_FILTER)
+/* Lambertian in both lobes with fluorescent re-radiation (kernels/fluorescence.h): the
+ * elastic lobe reflects `reflectance` (the matrix's diagonal), the fluorescent lobe moves
+ * energy to longer wavelengths. With fluorescence off it is shaded as MATERIAL_DIFFUSE. */
+#define MATERIAL_FLUORESCENT 8
 
 #define MATERIAL_FLAG_TWO_SIDED 1u /* emits from both faces */
 #define MATERIAL_FLAG_SELLMEIER 2u /* dielectric ior from the Sellmeier coefficients */
@@ -54,7 +58,18 @@ typedef struct {
   float retardance_lambda; /* nm; 0 = the same at every wavelength, else δ(λ) = δ0 λ0 / λ */
   float rotation;          /* rotator: radians, counter-clockwise as seen toward the source */
   float pad2;
-} DeviceMaterial; /* 24 × 4 bytes */
+  /* fluorescent (kernels/fluorescence.h) */
+  int fluo_offset;            /* its block in the fluorescence table: ex_lo, em_lo, step (nm),
+                                 then the fluorescent part of the Donaldson matrix, row-major
+                                 [emission][excitation], diagonal and anti-Stokes entries 0 */
+  int fluo_excitation_count;  /* grid sizes (both >= 2) */
+  int fluo_emission_count;
+  int fluo_cdf;               /* spectrum row: CDF of the light-side (excitation) wavelength
+                                 density at the 1 nm cell edges, 0 ... 1 */
+  int fluo_lobe_elastic;      /* spectrum rows: the expected contribution of each lobe at an */
+  int fluo_lobe_fluorescent;  /* emission wavelength, for the choice between the lobes */
+  float pad3[2];
+} DeviceMaterial; /* 32 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
 #define LIGHT_POINT 1       /* intensity W·sr⁻¹·nm⁻¹ */

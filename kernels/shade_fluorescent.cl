@@ -1,0 +1,212 @@
+/* Wavefront stage 4, shade, at fluorescent surfaces (any path state). Built only when
+ * fluorescence is on and the scene has fluorescent materials (-D STOKES_FLUORESCENCE=1).
+ * The re-radiation model and the light-side batch: fluorescence.h; the buffers of the
+ * fluorescent state: shared/path_state.h.
+ *
+ * The path arrives with a filter whose response to unpolarised light is a_c,k (c the
+ * Stokes component the sensor records, k the lane of its current wavelengths): β_k for a
+ * plain path, the S0 entries of its Mueller rows for a polarised one. Both lobes are
+ * Lambertian, hence depolarising, so that column is all the vertex needs.
+ *
+ *   next-event estimation: one light sample, both lobes evaluated (the elastic one at the
+ *     current wavelengths, the fluorescent one through the crosstalk X from a new
+ *     light-side batch), MIS-weighted against cosine sampling
+ *   continuation: the elastic lobe with probability 1 − P_F (same wavelengths, weight
+ *     r / (1 − P_F)), or the fluorescent lobe with probability P_F: the path continues at
+ *     the light-side batch as a plain, unpolarised path with β' = 1, and C = X / P_F maps
+ *     it back. P_F follows the two lobes' expected contributions under the scene's light.
+ *
+ * A path that is fluorescent already (a second fluorescent event on its light side) folds
+ * what its light side gathered so far into the camera's radiance and composes the
+ * crosstalks: C ← C · diag(a) · X / P_F (N³, and rare). */
+#include "path_args.h"
+#include "rng.h"
+#include "sampling.h"
+#include "spectral.h"
+#include "spectrum_table.h"
+#include "lights.h"
+#include "vertex.h"
+#include "fluorescence.h"
+#include "mueller.h"
+
+#ifndef STOKES_NWL
+#define STOKES_NWL 8
+#endif
+#ifndef STOKES_POLARISATION
+#define STOKES_POLARISATION 0
+#endif
+#define RR_START_DEPTH 3
+#define LOBE_MIN 0.1f /* each lobe that can contribute is chosen at least this often */
+
+kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed,
+                              uint max_depth, global int* queue_counts, global int* next_queue,
+                              global float4* shadow_o, global float4* shadow_d, global int* shadow_path,
+                              global float* shadow_contrib, global const float* fluorescence_table,
+                              FLUO_POOL_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_SHADE + SHADE_FLUORESCENT]) return;
+  const int path = shade_queue[q];
+  const uint depth = path_depth[path];
+  const uint flags = path_flags[path];
+  const float4 d4 = ray_d[path], h = hit[path];
+  const uint4 tri = triangles[as_int(h.w)];
+  const DeviceMaterial m = materials[tri.w];
+  const float3 wo_w = -d4.xyz;
+  const Vertex v = vertex_make(positions, normals, tri, h, wo_w);
+  const int was_fluorescent = (flags & PATH_FLAG_FLUORESCENT) != 0;
+
+  float lambda[STOKES_NWL], r[STOKES_NWL];
+  float a[STOKES_ROWS][STOKES_NWL]; /* the filter's column for unpolarised light */
+  int polarised_column = 0;         /* a_c,k != 0 for some c > 0 (Stokes output only) */
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    lambda[k] = path_lambda[LANE(k, path)];
+    r[k] = spectrum_eval(spectra, m.reflectance, lambda[k]);
+    for (int c = 0; c < STOKES_ROWS; ++c) {
+#if STOKES_POLARISATION
+      a[c][k] = (flags & PATH_FLAG_POLARISED) ? path_row[COMP(c, k, path)].x
+                                              : (c == 0 ? path_beta[LANE(k, path)] : 0.0f);
+#else
+      a[c][k] = c == 0 ? path_beta[LANE(k, path)] : 0.0f;
+#endif
+      polarised_column |= c > 0 && a[c][k] != 0.0f;
+    }
+  }
+  const uint key = rng_key(seed, path_pixel[path], path_sample[path]);
+
+  /* the light-side batch and the crosstalk to the current lanes */
+  float lx[STOKES_NWL], px[STOKES_NWL], X[STOKES_NWL][STOKES_NWL];
+  excitation_sample_batch(spectra, &m, rng_uniform(key, DIM_BOUNCE(depth, 9)), lx, px);
+  crosstalk_matrix(fluorescence_table, &m, lambda, lx, px, X);
+
+  /* the choice of lobe, made first: it decides where this vertex's light sample goes */
+  float ew = 0.0f, fw = 0.0f;
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    ew += fabs(a[0][k]) * spectrum_eval(spectra, m.fluo_lobe_elastic, lambda[k]);
+    fw += fabs(a[0][k]) * spectrum_eval(spectra, m.fluo_lobe_fluorescent, lambda[k]);
+  }
+  const float p_fluo = !(fw > 0.0f) ? 0.0f : !(ew > 0.0f) ? 1.0f : clamp(fw / (ew + fw), LOBE_MIN, 1.0f - LOBE_MIN);
+  const int fluorescent = rng_uniform(key, DIM_BOUNCE(depth, 8)) < p_fluo;
+  /* Light gathered from here on in the current lanes goes to path_radiance unless the
+   * path now crosses into a new light side: then it is the camera's (first event) or must
+   * be brought to the camera's lanes (a second event), and goes to fluo_radiance. */
+
+  /* ---- next-event estimation, both lobes ---- */
+  if (light_count > 0) {
+    LightSample ls;
+    if (light_sample(lights, light_count, spectra, positions, triangles, v.p, lambda,
+                     rng_uniform(key, DIM_BOUNCE(depth, 0)), rng_uniform(key, DIM_BOUNCE(depth, 1)),
+                     rng_uniform(key, DIM_BOUNCE(depth, 2)), &ls)) {
+      const float3 wi = to_local(&v, ls.wi);
+      const float gcos = dot(ls.wi, v.ng);
+      if (wi.z > 0.0f && gcos > 0.0f) {
+        const float w = ls.delta ? 1.0f : power_heuristic(ls.pdf, cosine_hemisphere_pdf(wi.z));
+        const float common = wi.z * w / (STOKES_PI * ls.pdf);
+        float Lx[STOKES_NWL];
+        for (int j = 0; j < STOKES_NWL; ++j) Lx[j] = light_sample_at(&ls, spectra, lx[j]);
+        float t[STOKES_NWL]; /* light per unit of the column, lane k */
+        int any = 0;
+        for (int k = 0; k < STOKES_NWL; ++k) {
+          float s = r[k] * ls.Le.v[k];
+          for (int j = 0; j < STOKES_NWL; ++j) s += X[k][j] * Lx[j];
+          t[k] = s * common;
+          any |= t[k] * a[0][k] > 0.0f;
+        }
+        if (any) {
+          const int target = fluorescent ? ~path : path;
+          const int sidx = shadow_ray_push(&ls, v.p, v.ng, gcos, target, queue_counts, shadow_o, shadow_d, shadow_path);
+          if (fluorescent && was_fluorescent) {
+            /* to the camera's lanes: a_c,i Σ_k C_ik (a_0,k t_k) */
+            for (int i = 0; i < STOKES_NWL; ++i) {
+              float s = 0.0f;
+              for (int k = 0; k < STOKES_NWL; ++k) s += crosstalk[CROSSTALK(i, k, path)] * a[0][k] * t[k];
+              for (int c = 0; c < STOKES_ROWS; ++c) shadow_contrib[COMP(c, i, sidx)] = fluo_column[COMP(c, i, path)] * s;
+            }
+          } else {
+            for (int c = 0; c < STOKES_ROWS; ++c)
+              for (int k = 0; k < STOKES_NWL; ++k) shadow_contrib[COMP(c, k, sidx)] = a[c][k] * t[k];
+          }
+        }
+      }
+    }
+  }
+
+  /* ---- continuation: cosine-weighted direction, then the lobe ---- */
+  const float3 wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), rng_uniform(key, DIM_BOUNCE(depth, 3)),
+                                             rng_uniform(key, DIM_BOUNCE(depth, 4)));
+  if (!(wi.z > 0.0f)) return;
+  const float3 wi_w = normalize(to_world(&v, wi));
+  const float gcos = dot(wi_w, v.ng);
+  if (!(gcos > 0.0f)) return; /* the shading normal sent it below the surface */
+  uint nflags = flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET);
+
+  if (!fluorescent) {
+    /* elastic: a depolarising Lambertian reflection at the same wavelengths */
+    const float s = 1.0f / (1.0f - p_fluo);
+    float maxa = 0.0f;
+    for (int k = 0; k < STOKES_NWL; ++k) {
+      for (int c = 0; c < STOKES_ROWS; ++c) a[c][k] *= r[k] * s;
+      maxa = fmax(maxa, a[0][k]);
+    }
+    if (!(maxa > 0.0f)) return;
+    float rr = 1.0f;
+    if (depth + 1 >= RR_START_DEPTH) {
+      const float qk = fmin(0.95f, maxa);
+      if (rng_uniform(key, DIM_BOUNCE(depth, 7)) >= qk) return;
+      rr = 1.0f / qk;
+    }
+#if STOKES_POLARISATION
+    if (polarised_column) { /* Stokes output: the rows keep their S0 entries */
+      for (int c = 0; c < STOKES_ROWS; ++c)
+        for (int k = 0; k < STOKES_NWL; ++k) path_row[COMP(c, k, path)] = (float4)(a[c][k] * rr, 0.0f, 0.0f, 0.0f);
+      path_frame[path] = (float4)(frame_any(wi_w), 0.0f);
+      nflags |= PATH_FLAG_POLARISED;
+    } else
+#endif
+    {
+      for (int k = 0; k < STOKES_NWL; ++k) path_beta[LANE(k, path)] = a[0][k] * rr;
+      nflags = (nflags & ~PATH_FLAG_POLARISED) | PATH_FLAG_DEPOLARISED;
+    }
+  } else {
+    const float inv_p = 1.0f / p_fluo;
+    if (!was_fluorescent) {
+      /* the camera side is fixed here: its wavelengths, column and radiance so far */
+      for (int i = 0; i < STOKES_NWL; ++i) {
+        fluo_lambda[LANE(i, path)] = lambda[i];
+        for (int c = 0; c < STOKES_ROWS; ++c) {
+          fluo_column[COMP(c, i, path)] = a[c][i];
+          fluo_radiance[COMP(c, i, path)] = path_radiance[COMP(c, i, path)];
+        }
+        for (int j = 0; j < STOKES_NWL; ++j) crosstalk[CROSSTALK(i, j, path)] = X[i][j] * inv_p;
+      }
+    } else {
+      /* fold the light side so far into the camera's radiance, compose the crosstalks */
+      for (int i = 0; i < STOKES_NWL; ++i) {
+        float Ci[STOKES_NWL], s = 0.0f;
+        for (int k = 0; k < STOKES_NWL; ++k) {
+          Ci[k] = crosstalk[CROSSTALK(i, k, path)];
+          s += Ci[k] * path_radiance[LANE(k, path)];
+        }
+        for (int c = 0; c < STOKES_ROWS; ++c) fluo_radiance[COMP(c, i, path)] += fluo_column[COMP(c, i, path)] * s;
+        for (int j = 0; j < STOKES_NWL; ++j) {
+          float cij = 0.0f;
+          for (int k = 0; k < STOKES_NWL; ++k) cij += Ci[k] * a[0][k] * X[k][j];
+          crosstalk[CROSSTALK(i, j, path)] = cij * inv_p;
+        }
+      }
+    }
+    /* the light side: a fresh, whole, unpolarised batch */
+    for (int j = 0; j < STOKES_NWL; ++j) {
+      path_lambda[LANE(j, path)] = lx[j];
+      path_beta[LANE(j, path)] = 1.0f;
+      for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, j, path)] = 0.0f;
+    }
+    nflags = (nflags & ~(PATH_FLAG_POLARISED | PATH_FLAG_SINGLE_WAVELENGTH)) | PATH_FLAG_FLUORESCENT |
+             PATH_FLAG_DEPOLARISED;
+  }
+  path_flags[path] = nflags;
+  path_prev_pdf[path] = cosine_hemisphere_pdf(wi.z);
+  path_depth[path] = depth + 1;
+  ray_o[path] = (float4)(offset_ray_origin(v.p, v.ng), 0.0f);
+  ray_d[path] = (float4)(wi_w, INFINITY);
+  next_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = path;
+}
