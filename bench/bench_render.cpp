@@ -5,7 +5,10 @@
 // the spectral bands estimated from independent passes), which is what the default N is
 // chosen by.
 //
+// Then polarisation on vs off, fluorescence on vs off, and the share of each path state.
+//
 //   bench_render [--scenes a.gltf,b.gltf] [--res WxH] [--passes K] [--device D] [--max-depth D]
+//                [--fluorescence-scene f.gltf] [--states-scene s.gltf]
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -33,6 +36,8 @@ struct Args {
   size_t local_size = 0;
   uint32_t max_depth = 8;
   std::string device;
+  std::string fluorescence_scene = std::string(STOKES_SOURCE_DIR) + "/scenes/cornell_fluorescent.gltf";
+  std::string states_scene = std::string(STOKES_SOURCE_DIR) + "/scenes/states.gltf";
 };
 
 Args parse(int argc, char** argv) {
@@ -61,6 +66,10 @@ Args parse(int argc, char** argv) {
       a.local_size = std::strtoul(next().c_str(), nullptr, 10);
     } else if (s == "--device") {
       a.device = next();
+    } else if (s == "--fluorescence-scene") {
+      a.fluorescence_scene = next();  // "" skips the comparison
+    } else if (s == "--states-scene") {
+      a.states_scene = next();
     } else {
       throw UsageError("unknown option '" + s + "'");
     }
@@ -68,11 +77,17 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
+struct RunOptions {
+  bool polarisation = true, depolarised_return = true, fluorescence = true, state_stats = false;
+};
+
 json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const Args& args, int nwl,
-             bool polarisation = true, bool depolarised_return = true) {
+             const RunOptions& o = {}) {
   RenderSettings rs;
-  rs.polarisation = polarisation;
-  rs.depolarised_return = depolarised_return;
+  rs.polarisation = o.polarisation;
+  rs.depolarised_return = o.depolarised_return;
+  rs.fluorescence = o.fluorescence;
+  rs.state_stats = o.state_stats;
   rs.width = args.width;
   rs.height = args.height;
   rs.max_depth = args.max_depth;
@@ -114,8 +129,24 @@ json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, 
     kernels[name] = ms - (it == t0.ms.end() ? 0.0 : it->second);
   }
   const double bounces = (double)(c.bounces - c0.bounces);
+  json states = json::object(), shade = json::object();
+  if (o.state_stats) {
+    static const char* names[4] = {"plain", "polarised", "fluorescent", "both"};
+    double total = 0.0;
+    for (int i = 0; i < 4; ++i) total += (double)(c.state_paths[i] - c0.state_paths[i]);
+    for (int i = 0; i < 4; ++i) states[names[i]] = total > 0 ? (c.state_paths[i] - c0.state_paths[i]) / total : 0.0;
+  }
+  static const char* shade_names[QUEUE_SHADE_COUNT] = {"diffuse", "conductor", "dielectric", "sheet",
+                                                       "pol_conductor", "pol_dielectric", "pol_diffuse",
+                                                       "fluorescent"};
+  for (int f = 0; f < QUEUE_SHADE_COUNT; ++f)
+    if (c.shade_paths[f] > c0.shade_paths[f])
+      shade[shade_names[f]] = (double)(c.shade_paths[f] - c0.shade_paths[f]) / samples;
   return {{"wavelengths", nwl},
           {"polarised_state", pt.polarised()},
+          {"fluorescent_state", pt.fluorescent()},
+          {"state_shares", states},
+          {"shade_items_per_sample", shade},
           {"passes", args.passes},
           {"wall_s", wall},
           {"msamples_s", samples / wall * 1e-6},
@@ -182,10 +213,13 @@ int run(const Args& args) {
     Bvh bvh = build_bvh(scene.positions, scene.triangles);
     SceneBuffers sb = upload_scene(device, scene, bvh);
     std::cerr << "bench_render: polarisation on/off, " << file << "\n";
-    json off = run_one(device, scene, sb, args, 8, false);
-    json on = run_one(device, scene, sb, args, 8, true);
+    RunOptions o_off, o_on, o_stay;
+    o_off.polarisation = false;
+    o_stay.depolarised_return = false;
+    json off = run_one(device, scene, sb, args, 8, o_off);
+    json on = run_one(device, scene, sb, args, 8, o_on);
     // what returning depolarised paths to the plain state saves
-    json stay = run_one(device, scene, sb, args, 8, true, false);
+    json stay = run_one(device, scene, sb, args, 8, o_stay);
     pol.push_back({{"scene", fs::path(file).filename().string()},
                    {"camera_polariser", through_polariser},
                    {"polarised_state_built", on["polarised_state"]},
@@ -199,6 +233,57 @@ int run(const Args& args) {
                    {"kernel_ms_off", off["kernel_ms"]}});
   }
   out["polarisation_on_vs_off"] = pol;
+
+  // Fluorescence on vs off, N = 8, same run: the Cornell box with a measured fluorescent
+  // floor (off: the floor reflects its matrix diagonal only). Then every path state at once
+  // (states.gltf: metals and glass on a fluorescent floor through a camera polariser): the
+  // share of path vertices in each state, counted by the sort stage in a separate run (the
+  // counting costs atomics; the timed runs do not count).
+  if (!args.fluorescence_scene.empty()) {
+    LoadOptions lo;
+    lo.default_aspect = (float)args.width / args.height;
+    Scene scene = load_gltf(args.fluorescence_scene, lo);
+    Bvh bvh = build_bvh(scene.positions, scene.triangles);
+    SceneBuffers sb = upload_scene(device, scene, bvh);
+    std::cerr << "bench_render: fluorescence on/off, " << args.fluorescence_scene << "\n";
+    RunOptions o_off, o_on;
+    o_off.fluorescence = false;
+    json off = run_one(device, scene, sb, args, 8, o_off);
+    json on = run_one(device, scene, sb, args, 8, o_on);
+    out["fluorescence_on_vs_off"] = {
+        {"scene", fs::path(args.fluorescence_scene).filename().string()},
+        {"fluorescent_state_built", on["fluorescent_state"]},
+        {"msamples_s_off", off["msamples_s"]},
+        {"msamples_s_on", on["msamples_s"]},
+        {"time_ratio_on_over_off", off["msamples_s"].get<double>() / on["msamples_s"].get<double>()},
+        {"kernel_ms_on", on["kernel_ms"]},
+        {"kernel_ms_off", off["kernel_ms"]},
+        {"shade_items_per_sample_on", on["shade_items_per_sample"]},
+        {"kernel_build_ms_on", on["kernel_build_ms"]},
+        {"kernel_build_ms_off", off["kernel_build_ms"]}};
+  }
+  if (!args.states_scene.empty()) {
+    LoadOptions lo;
+    lo.default_aspect = (float)args.width / args.height;
+    Scene scene = load_gltf(args.states_scene, lo);
+    Bvh bvh = build_bvh(scene.positions, scene.triangles);
+    SceneBuffers sb = upload_scene(device, scene, bvh);
+    std::cerr << "bench_render: path states, " << args.states_scene << "\n";
+    RunOptions counting;
+    counting.state_stats = true;
+    json st = run_one(device, scene, sb, args, 8, counting);
+    RunOptions all_off;
+    all_off.polarisation = all_off.fluorescence = false;
+    json off = run_one(device, scene, sb, args, 8, all_off);
+    json on = run_one(device, scene, sb, args, 8);
+    out["path_states"] = {{"scene", fs::path(args.states_scene).filename().string()},
+                          {"state_shares", st["state_shares"]},
+                          {"shade_items_per_sample", st["shade_items_per_sample"]},
+                          {"msamples_s_all_off", off["msamples_s"]},
+                          {"msamples_s_all_on", on["msamples_s"]},
+                          {"time_ratio_on_over_off", off["msamples_s"].get<double>() / on["msamples_s"].get<double>()},
+                          {"kernel_ms_on", on["kernel_ms"]}};
+  }
   std::cout << out.dump(2) << "\n";
   return 0;
 }

@@ -14,13 +14,17 @@
  *
  * Light-side wavelengths. The λ' integral is estimated with a batch of N new wavelengths,
  * stratified with one offset u and importance-sampled from the material's excitation
- * density p_x (host/render/scene_tables.cpp builds it: where the material re-emits what the
- * sensor sees, weighted by the scene's light spectra, plus a defensive part wherever the
- * material re-emits at all). p_x is constant on the 1 nm cells of the spectrum table; the
- * table row `fluo_cdf` holds its CDF at the 531 cell edges 300 … 830 nm, so
+ * density (host/render/fluorescence_tables.cpp designs it: where the material re-emits what
+ * the sensor sees, weighted by the scene's light spectra, plus a defensive part wherever the
+ * material re-emits at all). The kernels sample it through its inverse CDF tabulated at
+ * M + 1 uniform points, Q_0 < Q_1 < … < Q_M, interpolated linearly — O(1) per wavelength,
+ * no search — which defines the density actually sampled exactly:
  *
- *   λ'_j = P⁻¹((j + u)/N),   p_x(λ'_j) = cdf[k + 1] − cdf[k]  (cell k holds λ'_j),
+ *   λ'(u) = Q_m + t (Q_{m+1} − Q_m),  m = ⌊u M⌋, t = u M − m
+ *   p_x(λ'(u)) = 1 / (M (Q_{m+1} − Q_m))           (constant on each u cell)
  *
+ * and λ'_j = λ'((j + u)/N). It is positive on all of [Q_0, Q_M], which covers every
+ * wavelength the designed density covers, so
  * and E[Σ_j g(λ'_j) / (N p_x(λ'_j))] = ∫ g dλ' for any g that is 0 where p_x is (the
  * stratified estimator of wavelength.h). The crosstalk between a camera-side lane i and a
  * light-side lane j is then
@@ -39,50 +43,85 @@
 #define STOKES_NWL 8
 #endif
 
-/* F(λx → λo) per nm of emission. */
+/* The material's block in the fluorescence table (shared/scene_layout.h, DeviceMaterial):
+ *   [0] ex_lo  [1] em_lo  [2] step (nm)  [3] M
+ *   [4 … 4 + M]  the inverse CDF Q_0 … Q_M of the light-side density (nm)
+ *   then the fluorescent part of the matrix, [emission][excitation] */
+#define FLUO_HEADER 4
+inline global const float* fluorescence_matrix(global const float* block) {
+  return block + FLUO_HEADER + (int)block[3] + 1;
+}
+
+/* Where λ falls on a uniform grid of n points from lo, step apart: cell k in [0, n − 2] and
+ * fraction t; 0 when outside the grid (then t is meaningless). */
+inline int grid_locate(float lambda, float lo, float step, int n, int* k, float* t) {
+  const float f = (lambda - lo) / step;
+  if (!(f >= 0.0f && f <= (float)(n - 1))) return 0;
+  *k = min((int)f, n - 2);
+  *t = f - (float)*k;
+  return 1;
+}
+
+/* F(λx → λo) per nm of emission (for tests and single evaluations; crosstalk_matrix does
+ * the same for a whole batch). */
 inline float fluorescence_density(global const float* table, const DeviceMaterial* m, float lx, float lo) {
   if (!(lo > lx)) return 0.0f;
   global const float* block = table + m->fluo_offset;
-  const float ex_lo = block[0], em_lo = block[1], step = block[2];
   const int nx = m->fluo_excitation_count, no = m->fluo_emission_count;
-  const float fi = (lx - ex_lo) / step, fo = (lo - em_lo) / step;
-  if (!(fi >= 0.0f && fi <= (float)(nx - 1) && fo >= 0.0f && fo <= (float)(no - 1))) return 0.0f;
-  const int i = min((int)fi, nx - 2), o = min((int)fo, no - 2);
-  const float ti = fi - (float)i, to = fo - (float)o;
-  global const float* r = block + 3 + (size_t)o * nx + i;
+  int i, o;
+  float ti, to;
+  if (!grid_locate(lx, block[0], block[2], nx, &i, &ti) || !grid_locate(lo, block[1], block[2], no, &o, &to))
+    return 0.0f;
+  global const float* r = fluorescence_matrix(block) + (size_t)o * nx + i;
   const float v = (1.0f - to) * ((1.0f - ti) * r[0] + ti * r[1]) + to * ((1.0f - ti) * r[nx] + ti * r[nx + 1]);
-  return v / step;
+  return v / block[2];
 }
 
-/* The light-side batch: N stratified wavelengths from the material's excitation CDF and
- * their densities p_x (per nm). */
-inline void excitation_sample_batch(global const float* spectra, const DeviceMaterial* m, float u, float* lambda,
+/* The light-side batch: N stratified wavelengths from the material's inverse CDF and the
+ * densities p_x (per nm) they were drawn with. */
+inline void excitation_sample_batch(global const float* table, const DeviceMaterial* m, float u, float* lambda,
                                     float* pdf) {
-  global const float* cdf = spectra + (size_t)m->fluo_cdf * SPECTRUM_SAMPLES;
+  global const float* block = table + m->fluo_offset;
+  const int M = (int)block[3];
+  global const float* Q = block + FLUO_HEADER;
   for (int j = 0; j < STOKES_NWL; ++j) {
-    const float uj = fmin(((float)j + u) * (1.0f / STOKES_NWL), 0x1.fffffep-1f);
-    /* the first cell k whose upper edge lies above uj: cdf[k] <= uj < cdf[k + 1], so the
-     * cell has positive probability */
-    int lo = 0, hi = SPECTRUM_SAMPLES - 2;
-    while (lo < hi) {
-      const int mid = (lo + hi) >> 1;
-      if (cdf[mid + 1] > uj) hi = mid;
-      else lo = mid + 1;
-    }
-    const float c0 = cdf[lo], p = cdf[lo + 1] - c0;
-    const float t = clamp((uj - c0) / p, 0.0f, 1.0f);
-    lambda[j] = SPECTRUM_LAMBDA_MIN + (float)lo + t;
-    pdf[j] = p;
+    const float x = fmin(((float)j + u) * ((float)M / STOKES_NWL), (float)M);
+    const int c = min((int)x, M - 1);
+    const float q0 = Q[c], q1 = Q[c + 1];
+    lambda[j] = mix(q0, q1, x - (float)c);
+    pdf[j] = 1.0f / ((float)M * (q1 - q0));
   }
 }
 
-/* X_ij of the header comment, row i (camera lane) by column j (light-side lane). */
+/* X_ij of the header comment, row i (camera lane) by column j (light-side lane). The grid
+ * positions of every wavelength are found once, then each entry is four reads. */
 inline void crosstalk_matrix(global const float* table, const DeviceMaterial* m, const float* lambda,
                              const float* lx, const float* px, float X[STOKES_NWL][STOKES_NWL]) {
+  global const float* block = table + m->fluo_offset;
+  const int nx = m->fluo_excitation_count, no = m->fluo_emission_count;
+  global const float* D = fluorescence_matrix(block);
+  const float inv_step = 1.0f / block[2];
+  int xi[STOKES_NWL], oi[STOKES_NWL];
+  float xt[STOKES_NWL], ot[STOKES_NWL], w[STOKES_NWL];
   for (int j = 0; j < STOKES_NWL; ++j) {
-    const float w = 1.0f / (STOKES_NWL * px[j]);
-    for (int i = 0; i < STOKES_NWL; ++i) X[i][j] = fluorescence_density(table, m, lx[j], lambda[i]) * w;
+    const int in = grid_locate(lx[j], block[0], block[2], nx, &xi[j], &xt[j]);
+    w[j] = in ? inv_step / (STOKES_NWL * px[j]) : 0.0f;
+    if (!in) xi[j] = 0;
   }
+  for (int i = 0; i < STOKES_NWL; ++i) {
+    const int in = grid_locate(lambda[i], block[1], block[2], no, &oi[i], &ot[i]);
+    if (!in) oi[i] = -1;
+  }
+  for (int i = 0; i < STOKES_NWL; ++i)
+    for (int j = 0; j < STOKES_NWL; ++j) {
+      float v = 0.0f;
+      if (oi[i] >= 0 && lambda[i] > lx[j]) {
+        global const float* r = D + (size_t)oi[i] * nx + xi[j];
+        const float a = mix(r[0], r[1], xt[j]), b = mix(r[nx], r[nx + 1], xt[j]);
+        v = mix(a, b, ot[i]) * w[j];
+      }
+      X[i][j] = v;
+    }
 }
 
 #endif

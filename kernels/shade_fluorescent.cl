@@ -13,8 +13,8 @@
  *     light-side batch), MIS-weighted against cosine sampling
  *   continuation: the elastic lobe with probability 1 − P_F (same wavelengths, weight
  *     r / (1 − P_F)), or the fluorescent lobe with probability P_F: the path continues at
- *     the light-side batch as a plain, unpolarised path with β' = 1, and C = X / P_F maps
- *     it back. P_F follows the two lobes' expected contributions under the scene's light.
+ *     the light-side batch as a plain, unpolarised path, and C = X / P_F maps it back
+ *     (stored as β'_j = Σ_i |a_0,i| C_ij and C_ij / β'_j). P_F follows the two lobes' expected contributions under the scene's light.
  *
  * A path that is fluorescent already (a second fluorescent event on its light side) folds
  * what its light side gathered so far into the camera's radiance and composes the
@@ -75,7 +75,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
 
   /* the light-side batch and the crosstalk to the current lanes */
   float lx[STOKES_NWL], px[STOKES_NWL], X[STOKES_NWL][STOKES_NWL];
-  excitation_sample_batch(spectra, &m, rng_uniform(key, DIM_BOUNCE(depth, 9)), lx, px);
+  excitation_sample_batch(fluorescence_table, &m, rng_uniform(key, DIM_BOUNCE(depth, 9)), lx, px);
   crosstalk_matrix(fluorescence_table, &m, lambda, lx, px, X);
 
   /* the choice of lobe, made first: it decides where this vertex's light sample goes */
@@ -167,7 +167,11 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
       nflags = (nflags & ~PATH_FLAG_POLARISED) | PATH_FLAG_DEPOLARISED;
     }
   } else {
+    /* the crosstalk from the new light side to the camera: X / P_F, or composed with the
+     * one the path has (then the light side so far is first folded into the camera's
+     * radiance) */
     const float inv_p = 1.0f / p_fluo;
+    float C[STOKES_NWL][STOKES_NWL];
     if (!was_fluorescent) {
       /* the camera side is fixed here: its wavelengths, column and radiance so far */
       for (int i = 0; i < STOKES_NWL; ++i) {
@@ -176,10 +180,9 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
           fluo_column[COMP(c, i, path)] = a[c][i];
           fluo_radiance[COMP(c, i, path)] = path_radiance[COMP(c, i, path)];
         }
-        for (int j = 0; j < STOKES_NWL; ++j) crosstalk[CROSSTALK(i, j, path)] = X[i][j] * inv_p;
+        for (int j = 0; j < STOKES_NWL; ++j) C[i][j] = X[i][j] * inv_p;
       }
     } else {
-      /* fold the light side so far into the camera's radiance, compose the crosstalks */
       for (int i = 0; i < STOKES_NWL; ++i) {
         float Ci[STOKES_NWL], s = 0.0f;
         for (int k = 0; k < STOKES_NWL; ++k) {
@@ -190,15 +193,29 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
         for (int j = 0; j < STOKES_NWL; ++j) {
           float cij = 0.0f;
           for (int k = 0; k < STOKES_NWL; ++k) cij += Ci[k] * a[0][k] * X[k][j];
-          crosstalk[CROSSTALK(i, j, path)] = cij * inv_p;
+          C[i][j] = cij * inv_p;
         }
       }
     }
-    /* the light side: a fresh, whole, unpolarised batch */
+    /* The light side: a fresh, whole, unpolarised batch. Only the products β'_j C_ij
+     * matter; β'_j = Σ_i |A_0,i| C_ij (A the camera column) makes β' measure how much
+     * each light-side lane can still bring to the camera, so Russian roulette and dead
+     * lanes work on the light side as on any plain path, and C_ij / β'_j is stored. */
+    float maxb = 0.0f;
     for (int j = 0; j < STOKES_NWL; ++j) {
+      float sj = 0.0f;
+      for (int i = 0; i < STOKES_NWL; ++i)
+        sj += fabs(was_fluorescent ? fluo_column[COMP(0, i, path)] : a[0][i]) * C[i][j];
+      const float inv = sj > 0.0f ? 1.0f / sj : 0.0f;
+      for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] = C[i][j] * inv;
       path_lambda[LANE(j, path)] = lx[j];
-      path_beta[LANE(j, path)] = 1.0f;
+      path_beta[LANE(j, path)] = sj;
+      maxb = fmax(maxb, sj);
       for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, j, path)] = 0.0f;
+    }
+    if (!(maxb > 0.0f)) {
+      path_flags[path] = nflags | PATH_FLAG_FLUORESCENT; /* nothing can reach the camera */
+      return;
     }
     nflags = (nflags & ~(PATH_FLAG_POLARISED | PATH_FLAG_SINGLE_WAVELENGTH)) | PATH_FLAG_FLUORESCENT |
              PATH_FLAG_DEPOLARISED;

@@ -483,6 +483,12 @@ class Scene:
                               extensions={"KHR_materials_emissive_strength":
                                           {"emissiveStrength": float(radiance)}})
 
+    def fluorescent(self, name, donaldson, fallback_rgb):
+        """A measured fluorescent material ("bfc450:<NAME>" or a Donaldson matrix file)."""
+        return self._material(name, {"type": "fluorescent", "donaldson": donaldson},
+                              {"baseColorFactor": list(fallback_rgb) + [1.0], "metallicFactor": 0.0,
+                               "roughnessFactor": 1.0})
+
     def environment(self, spectrum, radiance):
         self.use("STOKES_environment")
         self.root_extensions["STOKES_environment"] = {"spectrum": spectrum, "radiance": float(radiance)}
@@ -515,10 +521,13 @@ class Scene:
             self.nodes[parent].setdefault("children", []).append(i)
         return i
 
-    def camera(self, name, eye, target, yfov, aspect, znear=0.01, parent=None):
-        self.cameras.append({"name": name, "type": "perspective",
-                             "perspective": {"yfov": rnd(yfov, 6), "aspectRatio": rnd(aspect, 6),
-                                             "znear": znear}})
+    def camera(self, name, eye, target, yfov, aspect, znear=0.01, parent=None, filters=None):
+        cam = {"name": name, "type": "perspective",
+               "perspective": {"yfov": rnd(yfov, 6), "aspectRatio": rnd(aspect, 6), "znear": znear}}
+        if filters:
+            self.use("STOKES_camera")
+            cam["extensions"] = {"STOKES_camera": {"filters": filters}}
+        self.cameras.append(cam)
         return self.node(name, parent=parent, camera=len(self.cameras) - 1, t=list(eye),
                          r=look_at(eye, target))
 
@@ -581,11 +590,17 @@ def to_json(o, indent=0):
 # --------------------------------------------------------------------------------------
 
 
-def cornell():
+def cornell(fluorescent_floor=False):
     """Spectral Cornell box: the classic layout of the Cornell data page, scaled so the
-    room is the 2 m cube (-1,0,-1)..(1,2,1), open at +Z towards the camera (1 m ≙ 278 mm)."""
-    sc = Scene("cornell", "Spectral Cornell box: measured Cornell reflectances (white/red/green, "
-                          "400-700 nm), classic blocks, D65 area light; open front at +Z")
+    room is the 2 m cube (-1,0,-1)..(1,2,1), open at +Z towards the camera (1 m ≙ 278 mm).
+    With fluorescent_floor: the same box with a measured fluorescent floor (BFC-450
+    HERPICER, Hercules cerise pigment), the fluorescence benchmark."""
+    if fluorescent_floor:
+        sc = Scene("cornell_fluorescent", "Spectral Cornell box with a measured fluorescent floor "
+                                          "(bfc450:HERPICER), D65 area light; open front at +Z")
+    else:
+        sc = Scene("cornell", "Spectral Cornell box: measured Cornell reflectances (white/red/green, "
+                              "400-700 nm), classic blocks, D65 area light; open front at +Z")
     spec = lambda vals: {"wavelengths": CORNELL_WAVELENGTHS, "values": vals}
     white = sc.diffuse("cornell_white", spec(CORNELL_WHITE), {"source": CORNELL_SOURCE})
     red = sc.diffuse("cornell_red", spec(CORNELL_RED), {"source": CORNELL_SOURCE})
@@ -594,16 +609,18 @@ def cornell():
     light = sc.emitter("ceiling_light", "D65", 16.0)
 
     X, Y, Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
-    whites = quad((0, 0, 0), Z, X)                  # floor, faces +Y
+    floor = quad((0, 0, 0), Z, X)                   # floor, faces +Y
+    whites = Geo() if fluorescent_floor else floor
     whites.extend(quad((0, 2, 0), X, Z))            # ceiling, faces -Y
     whites.extend(quad((0, 1, -1), X, Y))           # back wall, faces +Z
     reds = quad((-1, 1, 0), Y, Z)                   # left wall (x = -1), faces +X
     greens = quad((1, 1, 0), Z, Y)                  # right wall (x = +1), faces -X
 
     root = sc.node("CornellBox")
-    sc.node("Room", parent=root, mesh=sc.mesh("Room", [(sc.geometry(whites), white),
-                                                        (sc.geometry(reds), red),
-                                                        (sc.geometry(greens), green)]))
+    room = [(sc.geometry(whites), white), (sc.geometry(reds), red), (sc.geometry(greens), green)]
+    if fluorescent_floor:
+        room.append((sc.geometry(floor), sc.fluorescent("cerise_floor", "bfc450:HERPICER", [0.6, 0.1, 0.3])))
+    sc.node("Room", parent=root, mesh=sc.mesh("Room", room))
     lg = quad((0.0, 0.0, 0.0), (130.0 / 556.0, 0, 0), (0, 0, 105.0 / 556.0))  # faces -Y
     sc.node("Light", parent=root, mesh=sc.mesh("Light", [(sc.geometry(lg), light)]), t=[0.0, 1.995, 0.0])
 
@@ -655,6 +672,37 @@ def metals():
     for x, name, mat in ((-0.8, "GoldSphere", gold), (0.0, "CopperSphere", copper), (0.8, "SilverSphere", silver)):
         sc.node(name, parent=spheres, mesh=sc.mesh(name, [(sphere, mat)]), t=[x, r, 0.0], s=[r, r, r])
     sc.camera("Camera", (0.0, 0.75, 2.6), (0.0, 0.28, 0.0), 0.55, 16.0 / 9.0)
+    return sc
+
+
+def states():
+    """Every path state at once: gold, copper and silver spheres and an N-SF66 block on a
+    measured fluorescent floor (bfc450:HERPICER) under D65, seen through a horizontal
+    camera polariser (plain, polarised, fluorescent and both)."""
+    sc = Scene("states", "Au/Cu/Ag spheres and an N-SF66 block on a fluorescent floor "
+                         "(bfc450:HERPICER), D65 area light, horizontal camera polariser")
+    floor_m = sc.fluorescent("cerise_floor", "bfc450:HERPICER", [0.6, 0.1, 0.3])
+    wall = sc.diffuse("back_wall", 0.7)
+    light = sc.emitter("area_light", "D65", 8.0)
+    gold = sc.conductor("gold", "Au", 0.0)
+    copper = sc.conductor("copper", "Cu", 0.05)
+    silver = sc.conductor("silver", "Ag", 0.0)
+    flint = sc.dielectric("N-SF66_flint", "N-SF66")
+    root = sc.node("States")
+    sc.node("Floor", parent=root, mesh=sc.mesh("Floor", [(sc.geometry(
+        quad((0, 0, 0), (0, 0, 3.0), (3.0, 0, 0))), floor_m)]))
+    sc.node("Wall", parent=root, mesh=sc.mesh("Wall", [(sc.geometry(
+        quad((0, 1.5, -1.5), (3.0, 0, 0), (0, 1.5, 0))), wall)]))
+    sc.node("Light", parent=root, mesh=sc.mesh("Light", [(sc.geometry(
+        quad((0, 0, 0), (0.5, 0, 0), (0, 0, 0.5))), light)]), t=[0.0, 2.2, 0.6])
+    sphere = sc.geometry(uv_sphere(1.0, 48, 24))
+    r = 0.25
+    for x, name, mat in ((-0.9, "GoldSphere", gold), (-0.3, "CopperSphere", copper), (0.3, "SilverSphere", silver)):
+        sc.node(name, parent=root, mesh=sc.mesh(name, [(sphere, mat)]), t=[x, r, -0.3], s=[r, r, r])
+    sc.node("FlintBlock", parent=root, mesh=sc.mesh("FlintBlock", [(sc.geometry(
+        box(0.25, 0.3, 0.2)), flint)]), t=[0.85, 0.3, 0.0], r=quat_axis_angle((0, 1, 0), math.radians(-20.0)))
+    sc.camera("Camera", (0.0, 0.8, 2.6), (0.0, 0.3, 0.0), 0.6, 16.0 / 9.0,
+              filters=[{"type": "polarizer", "angle_deg": 0.0}])
     return sc
 
 
@@ -932,7 +980,7 @@ def check(path):
 
 def main():
     out_dir = HERE
-    scenes = [cornell(), metals(), glass(), bench_100k()]
+    scenes = [cornell(), cornell(fluorescent_floor=True), metals(), glass(), states(), bench_100k()]
     for sc in scenes:
         sc.write(out_dir)
     print("%-12s %9s %9s %10s %9s %6s" % ("scene", "tris", "tris.bin", "bin bytes", "gltf", "nodes"))
@@ -942,11 +990,11 @@ def main():
                                                s["gltf_bytes"], s["nodes"]))
         lo, hi = s["bounds"]
         cam = s["camera"]
-        if sc.name in ("cornell", "bench_100k"):  # closed-ish rooms: camera / objects inside
+        if sc.name in ("cornell", "cornell_fluorescent", "bench_100k"):  # closed-ish rooms: camera / objects inside
             if sc.name == "bench_100k":
                 assert all(lo[k] <= cam[k] <= hi[k] for k in range(3)), "camera outside the room"
                 assert s["tris_flat"] >= 100000
-            assert hi[1] <= (2.0 if sc.name == "cornell" else 5.0) + 1e-6
+            assert hi[1] <= (5.0 if sc.name == "bench_100k" else 2.0) + 1e-6
     return 0
 
 

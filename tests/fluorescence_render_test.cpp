@@ -245,6 +245,77 @@ TEST(Fluorescence, FurnaceWithUnitTotalReradiationConservesEnergy) {
   EXPECT_GT(band_region(st, 20).mean, 1.5);                                      // 580-590 nm
 }
 
+// Many fluorescent events along one path: the camera inside a closed box whose walls emit
+// L_e = 1 and are the dye. In a closed enclosure with uniform Lambertian walls the radiance
+// is uniform and satisfies, per wavelength only,
+//   L(λ) = L_e + r(λ) L(λ) + ∫ F(λ' → λ) L(λ') dλ',
+// solved on the host by iteration on a 0.5 nm grid. Light re-emitted two, three, … times
+// is in the answer, so paths with several fluorescent events (composed crosstalks, light
+// side folded into the camera's radiance) are tested too: the material's emission overlaps
+// its excitation, so light re-emitted at 500-560 nm is re-emitted again further up.
+TEST(Fluorescence, ClosedFluorescentRoomMatchesTheSpectralIntegralEquation) {
+  // excitation and emission overlap (500-560 nm): re-emitted light excites again
+  const ReradiationMatrix m = parametric_reradiation(Spectrum::constant(0.2), Spectrum::tabulated({380, 400, 560, 580}, {0, 1, 1, 0}),
+                                                     Spectrum::tabulated({480, 520, 620, 660}, {0, 1, 1, 0}), 0.9);
+  Material wall = fluorescent(m);
+  wall.emission = Spectrum::constant(1.0);
+  wall.emissive = true;
+  Scene s;
+  const uint32_t w = add_material(s, wall);
+  // inward-facing cube walls (the reversed winding of add_box's outward quads)
+  const glm::vec3 a(-1.0f), b(1.0f);
+  add_quad(s, {a.x, b.y, b.z}, {b.x, b.y, b.z}, {b.x, a.y, b.z}, {a.x, a.y, b.z}, w);  // z = +1, faces -z
+  add_quad(s, {b.x, b.y, a.z}, {a.x, b.y, a.z}, {a.x, a.y, a.z}, {b.x, a.y, a.z}, w);  // z = -1, faces +z
+  add_quad(s, {b.x, b.y, b.z}, {b.x, b.y, a.z}, {b.x, a.y, a.z}, {b.x, a.y, b.z}, w);  // x = +1
+  add_quad(s, {a.x, b.y, a.z}, {a.x, b.y, b.z}, {a.x, a.y, b.z}, {a.x, a.y, a.z}, w);  // x = -1
+  add_quad(s, {a.x, b.y, a.z}, {b.x, b.y, a.z}, {b.x, b.y, b.z}, {a.x, b.y, b.z}, w);  // y = +1
+  add_quad(s, {a.x, a.y, b.z}, {b.x, a.y, b.z}, {b.x, a.y, a.z}, {a.x, a.y, a.z}, w);  // y = -1
+  s.camera = look_at({0.0f, 0.0f, 0.5f}, {0.0f, 0.0f, -1.0f}, 1.0f);
+
+  // the host solution
+  const double h = 0.5, lo = SPECTRUM_LAMBDA_MIN;
+  const int n = (int)std::lround((SPECTRUM_LAMBDA_MAX - lo) / h);
+  std::vector<double> lam(n), L(n, 1.0), r(n), F((size_t)n * n);
+  const Spectrum refl = m.reflectance();
+  for (int i = 0; i < n; ++i) {
+    lam[i] = lo + (i + 0.5) * h;
+    r[i] = refl(lam[i]);
+  }
+  for (int o = 0; o < n; ++o)
+    for (int x = 0; x < o; ++x) F[(size_t)o * n + x] = m.fluorescence(lam[x], lam[o]) * h;
+  for (int it = 0; it < 200; ++it) {
+    std::vector<double> next(n);
+    for (int o = 0; o < n; ++o) {
+      double v = 1.0 + r[o] * L[o];
+      for (int x = 0; x < o; ++x) v += F[(size_t)o * n + x] * L[x];
+      next[o] = v;
+    }
+    L.swap(next);
+  }
+  auto band = [&](double b0, double b1) {
+    double sum = 0.0;
+    int cnt = 0;
+    for (int i = 0; i < n; ++i)
+      if (lam[i] > b0 && lam[i] < b1) {
+        sum += L[i];
+        ++cnt;
+      }
+    return sum / cnt;
+  };
+
+  RenderSettings rs = settings(32, 256);
+  const PassStats st = render_passes(s, rs, 16);
+  int above_elastic = 0;
+  for (int b = 0; b < st.bands; b += 2) {
+    const double b0 = rs.bands.lo(b), b1 = rs.bands.hi(b);
+    const double expected = band(b0, b1);
+    above_elastic += expected > 1.0 / (1.0 - 0.2) + 0.05;  // more than emission + elastic alone
+    const RegionEstimate got = band_region(st, b);
+    EXPECT_NEAR(got.mean, expected, 3 * got.se + 1e-4 * expected) << "band " << b0 << "-" << b1 << " se " << got.se;
+  }
+  EXPECT_GT(above_elastic, 3);
+}
+
 // Polarised light on a fluorescent surface and on glass, Stokes output: light from an
 // emitter behind a polariser. What the fluorescent plane sends back (elastic and
 // re-emitted) is unpolarised; the glass's reflection of the polarised light is polarised.

@@ -33,6 +33,9 @@ void add_fluorescent_material(const ReradiationMatrix& m, const CellSpectrum& li
   table.push_back((float)m.excitation_nm.front());
   table.push_back((float)m.emission_nm.front());
   table.push_back((float)step);
+  table.push_back((float)kInverseCdfPoints);
+  const size_t q_at = table.size();
+  table.resize(q_at + kInverseCdfPoints + 1);  // Q, filled below
   for (size_t o = 0; o < no; ++o)
     for (size_t i = 0; i < nx; ++i)
       table.push_back(m.emission_nm[o] > m.excitation_nm[i] + 1e-6 ? (float)m.at(o, i) : 0.0f);
@@ -71,7 +74,21 @@ void add_fluorescent_material(const ReradiationMatrix& m, const CellSpectrum& li
   for (int x = 0; x < kCells; ++x) cdf[x + 1] = cdf[x] + p[x];
   for (double& c : cdf) c /= cdf.back();
   cdf.back() = 1.0;
-  d.fluo_cdf = add_row(spectra, cdf);
+  // the inverse CDF at u = m / M (the CDF is linear on each cell), strictly increasing in
+  // float so that every u cell has a finite density
+  const int M = kInverseCdfPoints;
+  int k = 0;
+  float prev = -1.0f;
+  for (int q = 0; q <= M; ++q) {
+    const double u = (double)q / M;
+    while (k < kCells - 1 && cdf[k + 1] < u) ++k;
+    while (k < kCells - 1 && cdf[k + 1] <= cdf[k]) ++k;  // skip empty cells
+    const double width = cdf[k + 1] - cdf[k];
+    const double t = width > 0.0 ? std::clamp((u - cdf[k]) / width, 0.0, 1.0) : 0.0;
+    float lambda = (float)(SPECTRUM_LAMBDA_MIN + k + t);
+    if (q > 0 && !(lambda > prev + 1e-3f)) lambda = prev + 1e-3f;
+    table[q_at + q] = prev = lambda;
+  }
 
   // lobe spectra, at the table's sample wavelengths
   const Spectrum r = m.reflectance();

@@ -59,16 +59,14 @@ typedef struct {
   float rotation;          /* rotator: radians, counter-clockwise as seen toward the source */
   float pad2;
   /* fluorescent (kernels/fluorescence.h) */
-  int fluo_offset;            /* its block in the fluorescence table: ex_lo, em_lo, step (nm),
-                                 then the fluorescent part of the Donaldson matrix, row-major
-                                 [emission][excitation], diagonal and anti-Stokes entries 0 */
+  int fluo_offset;            /* its block in the fluorescence table (kernels/fluorescence.h):
+                                 grids, the light-side inverse CDF, then the fluorescent part
+                                 of the Donaldson matrix, row-major [emission][excitation] */
   int fluo_excitation_count;  /* grid sizes (both >= 2) */
   int fluo_emission_count;
-  int fluo_cdf;               /* spectrum row: CDF of the light-side (excitation) wavelength
-                                 density at the 1 nm cell edges, 0 ... 1 */
   int fluo_lobe_elastic;      /* spectrum rows: the expected contribution of each lobe at an */
   int fluo_lobe_fluorescent;  /* emission wavelength, for the choice between the lobes */
-  float pad3[2];
+  float pad3[3];
 } DeviceMaterial; /* 32 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
