@@ -887,5 +887,46 @@ TEST(RenderPolarisation, StokesPolvisAndFiltersFromTheCommandLine) {
   EXPECT_EQ(off.status, 2) << off.all();
 }
 
+TEST(RenderFluorescence, OnOffAndBadMatricesFromTheCommandLine) {
+  TempDir dir("stokes-fluo");
+  const fs::path scene = kExamples / "fluorescent.gltf";
+  Result on = stokes_run("render " + quote(scene) + " -o " + quote(dir / "on.exr") + " --res 16x12 --spp 2 --quiet");
+  ASSERT_EQ(on.status, 0) << on.all();
+  // the measured matrices' cleaning is reported, naming the data file
+  EXPECT_TRUE(contains(on.err, "HERPICER_donaldson.csv")) << on.all();
+  EXPECT_TRUE(contains(on.err, "shorter wavelength")) << on.all();
+  Result off = stokes_run("render " + quote(scene) + " -o " + quote(dir / "off.exr") +
+                          " --res 16x12 --spp 2 --quiet --fluorescence off");
+  ASSERT_EQ(off.status, 0) << off.all();
+  const Exr a = read_exr(dir / "on.exr"), b = read_exr(dir / "off.exr");
+  ASSERT_TRUE(a.ok && b.ok) << a.error << b.error;
+  // re-emission adds light at long wavelengths: the 600 nm band is brighter with it
+  double sa = 0.0, sb = 0.0;
+  for (float v : a.channels.at("S0.605,000000nm")) sa += v;
+  for (float v : b.channels.at("S0.605,000000nm")) sb += v;
+  EXPECT_GT(sa, 1.2 * sb);
+  Result bad = stokes_run("render " + quote(scene) + " -o " + quote(dir / "bad.exr") + " --fluorescence maybe");
+  EXPECT_EQ(bad.status, 2) << bad.all();
+  EXPECT_TRUE(contains(bad.err, "--fluorescence")) << bad.all();
+
+  // a matrix that creates energy: exit 1, naming the scene, the material, the data file,
+  // the excitation wavelength and the value
+  write_file(dir / "hot.csv",
+             "em_nm\\ex_nm,400,410,420\n400,0.5,0,0\n410,0.4,0.5,0\n420,0.4,0.3,0.5\n");
+  const std::string doc = R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "scene": 0,
+    "nodes": [{"mesh": 0}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+    "materials": [{"name": "hot", "extensions": {"STOKES_material": {"type": "fluorescent", "donaldson": "hot.csv"}}}],
+    "extensionsUsed": ["STOKES_material"],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+    "bufferViews": [{"buffer": 0, "byteLength": 36}],
+    "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]})";
+  write_file(dir / "hot.gltf", doc);
+  Result hot = stokes_run("render " + quote(dir / "hot.gltf") + " -o " + quote(dir / "hot.exr") + " --quiet");
+  EXPECT_EQ(hot.status, 1) << hot.all();
+  for (const char* what : {"hot.gltf", "'hot'", "hot.csv", "400 nm", "1.3"})
+    EXPECT_TRUE(contains(hot.err, what)) << what << " not in: " << hot.err;
+  EXPECT_FALSE(fs::exists(dir / "hot.exr"));
+}
+
 }  // namespace
 }  // namespace stokes

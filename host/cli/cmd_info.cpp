@@ -31,6 +31,13 @@ int cmd_info(const std::vector<std::string>& argv) {
     const Material& m = scene.materials[i];
     std::printf("  material %zu '%s': %s%s\n", i, m.name.c_str(), material_type_name(m.type),
                 m.emissive ? (m.two_sided ? ", emissive (two-sided)" : ", emissive") : "");
+    if (m.reradiation) {
+      const ReradiationMatrix& r = *m.reradiation;
+      std::printf("    re-radiation %s: excitation %g-%g nm, emission %g-%g nm, step %g nm; "
+                  "worst column energy %.3f at %g nm\n",
+                  r.source.c_str(), r.excitation_nm.front(), r.excitation_nm.back(), r.emission_nm.front(),
+                  r.emission_nm.back(), r.step_nm(), r.worst_column_energy, r.worst_column_nm);
+    }
   }
   const Bvh bvh = build_bvh(scene.positions, scene.triangles);
   const BvhStats& s = bvh.stats;
