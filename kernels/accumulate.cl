@@ -9,7 +9,7 @@
  *
  * A fluorescent path's radiance is on its light side; its camera-side radiance is formed
  * here, once per path (shared/path_state.h): R_c,i + a_c,i Σ_j C_ij L_j at the camera's
- * wavelengths λ_i (N² work). */
+ * wavelengths λ_i (N² work, in its own kernel over those paths only). */
 #include "path_args.h"
 #include "spectrum_table.h"
 #include "wavelength.h"
@@ -21,44 +21,72 @@
 #define STOKES_FLUORESCENCE 0
 #endif
 
+/* Adds component c of a path's radiance L_k at wavelengths λ_k to its pixel. */
+inline void film_add(uint pixel, int c, const float* lambda, const float* L, global const float* spectra,
+                     float band_start, float band_step, int band_count, float inv_y_integral,
+                     global float* film_bands, global float* film_xyz) {
+  float X = 0.0f, Y = 0.0f, Z = 0.0f;
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    if (L[k] == 0.0f || !isfinite(L[k])) continue;
+    const float w = L[k] / (STOKES_NWL * wavelength_pdf(lambda[k]));
+    const int b = (int)floor((lambda[k] - band_start) / band_step);
+    if (b >= 0 && b < band_count) film_bands[((size_t)pixel * STOKES_ROWS + c) * band_count + b] += w / band_step;
+    X += w * spectrum_eval(spectra, SPECTRUM_CIE_X, lambda[k]);
+    Y += w * spectrum_eval(spectra, SPECTRUM_CIE_Y, lambda[k]);
+    Z += w * spectrum_eval(spectra, SPECTRUM_CIE_Z, lambda[k]);
+  }
+  const size_t o = ((size_t)pixel * STOKES_ROWS + c) * 3;
+  film_xyz[o + 0] += X * inv_y_integral;
+  film_xyz[o + 1] += Y * inv_y_integral;
+  film_xyz[o + 2] += Z * inv_y_integral;
+}
+
+/* Every path of the run; fluorescent ones (their radiance is on the light side) are
+ * queued for accumulate_fluorescent instead, so that the N² fold runs only for them
+ * (fluo_queue is the run's next-ray queue, free by now, and its counter is 0). */
 kernel void accumulate_film(uint count, PATH_POOL_PARAMS, global const float* spectra, float band_start,
                             float band_step, int band_count, float inv_y_integral,
-                            global float* film_bands, global float* film_xyz, FLUO_POOL_PARAMS) {
+                            global float* film_bands, global float* film_xyz, global int* fluo_queue,
+                            global int* queue_counts) {
   const uint i = get_global_id(0);
   if (i >= count) return;
-  const uint pixel = path_pixel[i];
 #if STOKES_FLUORESCENCE
-  const int fluorescent = (path_flags[i] & PATH_FLAG_FLUORESCENT) != 0;
-  float light_side[STOKES_NWL]; /* Σ_j C_kj L_j */
-  if (fluorescent)
-    for (int k = 0; k < STOKES_NWL; ++k) {
-      float s = 0.0f;
-      for (int j = 0; j < STOKES_NWL; ++j) s += crosstalk[CROSSTALK(k, j, i)] * path_radiance[LANE(j, i)];
-      light_side[k] = s;
-    }
+  if (path_flags[i] & PATH_FLAG_FLUORESCENT) {
+    fluo_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = (int)i;
+    return;
+  }
 #endif
+  float lambda[STOKES_NWL], L[STOKES_NWL];
+  for (int k = 0; k < STOKES_NWL; ++k) lambda[k] = path_lambda[LANE(k, i)];
   for (int c = 0; c < STOKES_ROWS; ++c) {
-    float X = 0.0f, Y = 0.0f, Z = 0.0f;
-    for (int k = 0; k < STOKES_NWL; ++k) {
-#if STOKES_FLUORESCENCE
-      const float L = fluorescent ? fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k]
-                                  : path_radiance[COMP(c, k, i)];
-      const float lambda = fluorescent ? fluo_lambda[LANE(k, i)] : path_lambda[LANE(k, i)];
-#else
-      const float L = path_radiance[COMP(c, k, i)];
-      const float lambda = path_lambda[LANE(k, i)];
-#endif
-      if (L == 0.0f || !isfinite(L)) continue;
-      const float w = L / (STOKES_NWL * wavelength_pdf(lambda));
-      const int b = (int)floor((lambda - band_start) / band_step);
-      if (b >= 0 && b < band_count) film_bands[((size_t)pixel * STOKES_ROWS + c) * band_count + b] += w / band_step;
-      X += w * spectrum_eval(spectra, SPECTRUM_CIE_X, lambda);
-      Y += w * spectrum_eval(spectra, SPECTRUM_CIE_Y, lambda);
-      Z += w * spectrum_eval(spectra, SPECTRUM_CIE_Z, lambda);
-    }
-    const size_t o = ((size_t)pixel * STOKES_ROWS + c) * 3;
-    film_xyz[o + 0] += X * inv_y_integral;
-    film_xyz[o + 1] += Y * inv_y_integral;
-    film_xyz[o + 2] += Z * inv_y_integral;
+    for (int k = 0; k < STOKES_NWL; ++k) L[k] = path_radiance[COMP(c, k, i)];
+    film_add(path_pixel[i], c, lambda, L, spectra, band_start, band_step, band_count, inv_y_integral, film_bands,
+             film_xyz);
   }
 }
+
+#if STOKES_FLUORESCENCE
+/* The fluorescent paths queued by accumulate_film: camera-side radiance
+ * R_c,i + a_c,i Σ_j C_ij L_j at the camera wavelengths. */
+kernel void accumulate_fluorescent(global const int* fluo_queue, global const int* queue_counts, PATH_POOL_PARAMS,
+                                   global const float* spectra, float band_start, float band_step, int band_count,
+                                   float inv_y_integral, global float* film_bands, global float* film_xyz,
+                                   FLUO_POOL_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_NEXT]) return;
+  const int i = fluo_queue[q];
+  float lambda[STOKES_NWL], light_side[STOKES_NWL], L[STOKES_NWL];
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    lambda[k] = fluo_lambda[LANE(k, i)];
+    float s = 0.0f;
+    for (int j = 0; j < STOKES_NWL; ++j) s += crosstalk[CROSSTALK(k, j, i)] * path_radiance[LANE(j, i)];
+    light_side[k] = s;
+  }
+  for (int c = 0; c < STOKES_ROWS; ++c) {
+    for (int k = 0; k < STOKES_NWL; ++k)
+      L[k] = fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k];
+    film_add(path_pixel[i], c, lambda, L, spectra, band_start, band_step, band_count, inv_y_integral, film_bands,
+             film_xyz);
+  }
+}
+#endif

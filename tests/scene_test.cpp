@@ -1387,6 +1387,26 @@ TEST(SceneExamples, EveryDocsExampleLoads) {
   EXPECT_GE(count, 9);
 }
 
+// The committed scenes (scenes/, made by scenes/generate.py) load, with the materials the
+// benchmarks rely on.
+TEST(CommittedScenes, EveryCommittedSceneLoads) {
+  const fs::path dir = fs::path(STOKES_TEST_DATA_DIR) / ".." / ".." / "scenes";
+  int count = 0, fluorescent = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".gltf") continue;
+    SCOPED_TRACE(entry.path().string());
+    ++count;
+    Scene s;
+    ASSERT_NO_THROW(s = load_gltf(entry.path()));
+    EXPECT_FALSE(s.triangles.empty());
+    EXPECT_TRUE(s.camera.from_file);
+    for (const auto& m : s.materials) fluorescent += m.type == MaterialType::kFluorescent;
+    if (entry.path().stem() == "states") EXPECT_EQ(s.camera.filters.size(), 1u);
+  }
+  EXPECT_GE(count, 6);
+  EXPECT_GE(fluorescent, 2);  // cornell_fluorescent and states
+}
+
 const Material& material_named(const Scene& s, const std::string& name) {
   for (const auto& m : s.materials)
     if (m.name == name) return m;

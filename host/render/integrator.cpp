@@ -85,6 +85,7 @@ PathTracer::PathTracer(ComputeDevice& device, const Scene& scene, const SceneBuf
   }
   connect_ = make_kernel(connect_prog, "connect_shadow_rays");
   accumulate_ = make_kernel(accumulate_prog_, "accumulate_film");
+  if (fluorescent_) accumulate_fluo_ = make_kernel(accumulate_prog_, "accumulate_fluorescent");
 
   const size_t npix = (size_t)settings.width * settings.height;
   const int nb = settings.bands.count();
@@ -189,8 +190,25 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
   accumulate_.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
   accumulate_.setArg(a++, film_bands_);
   accumulate_.setArg(a++, film_xyz_);
-  a = pool_.set_fluo_args(accumulate_, a);
+  accumulate_.setArg(a++, pool_.next_queue);
+  accumulate_.setArg(a++, pool_.queue_counts);
   stages_.launch(accumulate_, "accumulate_film", count);
+  if (fluorescent_) {
+    // the paths accumulate_film queued: their camera-side radiance (N² each)
+    a = 0;
+    accumulate_fluo_.setArg(a++, pool_.next_queue);
+    accumulate_fluo_.setArg(a++, pool_.queue_counts);
+    a = pool_.set_args(accumulate_fluo_, a);
+    accumulate_fluo_.setArg(a++, buffers_.spectra);
+    accumulate_fluo_.setArg(a++, (cl_float)settings_.bands.start);
+    accumulate_fluo_.setArg(a++, (cl_float)settings_.bands.step);
+    accumulate_fluo_.setArg(a++, (cl_int)settings_.bands.count());
+    accumulate_fluo_.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
+    accumulate_fluo_.setArg(a++, film_bands_);
+    accumulate_fluo_.setArg(a++, film_xyz_);
+    a = pool_.set_fluo_args(accumulate_fluo_, a);
+    stages_.launch(accumulate_fluo_, "accumulate_fluorescent", count);
+  }
   stages_.sync();
 }
 

@@ -86,7 +86,7 @@ class PathTracer {
   TraversalStages stages_;
   PathPool pool_;
   BuiltProgram sort_prog_, shade_prog_, shade_pol_prog_, shade_fluo_prog_, accumulate_prog_;
-  cl::Kernel sort_, shade_[QUEUE_SHADE_COUNT], connect_, accumulate_;
+  cl::Kernel sort_, shade_[QUEUE_SHADE_COUNT], connect_, accumulate_, accumulate_fluo_;
   bool shade_used_[QUEUE_SHADE_COUNT] = {};  // which shade kernels this scene needs
   cl::Buffer film_bands_, film_xyz_;
   double build_ms_ = 0.0;
