@@ -53,7 +53,8 @@ Args parse(int argc, char** argv) {
     if (s == "--scenes") {
       a.scenes.clear();
       std::stringstream ss(next());
-      for (std::string f; std::getline(ss, f, ',');) a.scenes.push_back(f);
+      for (std::string f; std::getline(ss, f, ',');)
+        if (!f.empty()) a.scenes.push_back(f);  // --scenes "" runs only the fluorescence/state parts
     } else if (s == "--res") {
       std::string v = next();
       if (std::sscanf(v.c_str(), "%dx%d", &a.width, &a.height) != 2 || a.width <= 0 || a.height <= 0)

@@ -64,7 +64,7 @@ inline int grid_locate(float lambda, float lo, float step, int n, int* k, float*
 
 /* F(λx → λo) per nm of emission (for tests and single evaluations; crosstalk_matrix does
  * the same for a whole batch). */
-inline float fluorescence_density(global const float* table, const DeviceMaterial* m, float lx, float lo) {
+inline float fluorescence_density(global const float* table, global const DeviceMaterial* m, float lx, float lo) {
   if (!(lo > lx)) return 0.0f;
   global const float* block = table + m->fluo_offset;
   const int nx = m->fluo_excitation_count, no = m->fluo_emission_count;
@@ -79,7 +79,7 @@ inline float fluorescence_density(global const float* table, const DeviceMateria
 
 /* The light-side batch: N stratified wavelengths from the material's inverse CDF and the
  * densities p_x (per nm) they were drawn with. */
-inline void excitation_sample_batch(global const float* table, const DeviceMaterial* m, float u, float* lambda,
+inline void excitation_sample_batch(global const float* table, global const DeviceMaterial* m, float u, float* lambda,
                                     float* pdf) {
   global const float* block = table + m->fluo_offset;
   const int M = (int)block[3];
@@ -95,7 +95,7 @@ inline void excitation_sample_batch(global const float* table, const DeviceMater
 
 /* X_ij of the header comment, row i (camera lane) by column j (light-side lane). The grid
  * positions of every wavelength are found once, then each entry is four reads. */
-inline void crosstalk_matrix(global const float* table, const DeviceMaterial* m, const float* lambda,
+inline void crosstalk_matrix(global const float* table, global const DeviceMaterial* m, const float* lambda,
                              const float* lx, const float* px, float X[STOKES_NWL][STOKES_NWL]) {
   global const float* block = table + m->fluo_offset;
   const int nx = m->fluo_excitation_count, no = m->fluo_emission_count;

@@ -50,7 +50,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   const uint flags = path_flags[path];
   const float4 d4 = ray_d[path], h = hit[path];
   const uint4 tri = triangles[as_int(h.w)];
-  const DeviceMaterial m = materials[tri.w];
+  global const DeviceMaterial* m = materials + tri.w;
   const float3 wo_w = -d4.xyz;
   const Vertex v = vertex_make(positions, normals, tri, h, wo_w);
   const int was_fluorescent = (flags & PATH_FLAG_FLUORESCENT) != 0;
@@ -60,7 +60,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   int polarised_column = 0;         /* a_c,k != 0 for some c > 0 (Stokes output only) */
   for (int k = 0; k < STOKES_NWL; ++k) {
     lambda[k] = path_lambda[LANE(k, path)];
-    r[k] = spectrum_eval(spectra, m.reflectance, lambda[k]);
+    r[k] = spectrum_eval(spectra, m->reflectance, lambda[k]);
     for (int c = 0; c < STOKES_ROWS; ++c) {
 #if STOKES_POLARISATION
       a[c][k] = (flags & PATH_FLAG_POLARISED) ? path_row[COMP(c, k, path)].x
@@ -75,14 +75,14 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
 
   /* the light-side batch and the crosstalk to the current lanes */
   float lx[STOKES_NWL], px[STOKES_NWL], X[STOKES_NWL][STOKES_NWL];
-  excitation_sample_batch(fluorescence_table, &m, rng_uniform(key, DIM_BOUNCE(depth, 9)), lx, px);
-  crosstalk_matrix(fluorescence_table, &m, lambda, lx, px, X);
+  excitation_sample_batch(fluorescence_table, m, rng_uniform(key, DIM_BOUNCE(depth, 9)), lx, px);
+  crosstalk_matrix(fluorescence_table, m, lambda, lx, px, X);
 
   /* the choice of lobe, made first: it decides where this vertex's light sample goes */
   float ew = 0.0f, fw = 0.0f;
   for (int k = 0; k < STOKES_NWL; ++k) {
-    ew += fabs(a[0][k]) * spectrum_eval(spectra, m.fluo_lobe_elastic, lambda[k]);
-    fw += fabs(a[0][k]) * spectrum_eval(spectra, m.fluo_lobe_fluorescent, lambda[k]);
+    ew += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_elastic, lambda[k]);
+    fw += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_fluorescent, lambda[k]);
   }
   const float p_fluo = !(fw > 0.0f) ? 0.0f : !(ew > 0.0f) ? 1.0f : clamp(fw / (ew + fw), LOBE_MIN, 1.0f - LOBE_MIN);
   const int fluorescent = rng_uniform(key, DIM_BOUNCE(depth, 8)) < p_fluo;
@@ -167,11 +167,14 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
       nflags = (nflags & ~PATH_FLAG_POLARISED) | PATH_FLAG_DEPOLARISED;
     }
   } else {
-    /* the crosstalk from the new light side to the camera: X / P_F, or composed with the
-     * one the path has (then the light side so far is first folded into the camera's
-     * radiance) */
+    /* The crosstalk from the new light side to the camera, C = X / P_F, or composed with
+     * the one the path has (after folding the light side so far into the camera's
+     * radiance). Only the products β'_j C_ij matter; β'_j = Σ_i |A_0,i| C_ij (A the camera
+     * column) makes β' measure how much each light-side lane can still bring to the
+     * camera, so Russian roulette and dead lanes work on the light side as on any plain
+     * path; C_ij / β'_j is stored. */
     const float inv_p = 1.0f / p_fluo;
-    float C[STOKES_NWL][STOKES_NWL];
+    float sj[STOKES_NWL];
     if (!was_fluorescent) {
       /* the camera side is fixed here: its wavelengths, column and radiance so far */
       for (int i = 0; i < STOKES_NWL; ++i) {
@@ -180,37 +183,42 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
           fluo_column[COMP(c, i, path)] = a[c][i];
           fluo_radiance[COMP(c, i, path)] = path_radiance[COMP(c, i, path)];
         }
-        for (int j = 0; j < STOKES_NWL; ++j) C[i][j] = X[i][j] * inv_p;
+      }
+      for (int j = 0; j < STOKES_NWL; ++j) {
+        float x = 0.0f;
+        for (int i = 0; i < STOKES_NWL; ++i) x += fabs(a[0][i]) * X[i][j];
+        const float inv = x > 0.0f ? 1.0f / x : 0.0f; /* C_ij / β'_j = X_ij / Σ_i |a_i| X_ij */
+        for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] = X[i][j] * inv;
+        sj[j] = x * inv_p;
       }
     } else {
+      for (int j = 0; j < STOKES_NWL; ++j) sj[j] = 0.0f;
       for (int i = 0; i < STOKES_NWL; ++i) {
         float Ci[STOKES_NWL], s = 0.0f;
         for (int k = 0; k < STOKES_NWL; ++k) {
-          Ci[k] = crosstalk[CROSSTALK(i, k, path)];
-          s += Ci[k] * path_radiance[LANE(k, path)];
+          Ci[k] = crosstalk[CROSSTALK(i, k, path)] * a[0][k];
+          s += crosstalk[CROSSTALK(i, k, path)] * path_radiance[LANE(k, path)];
         }
+        const float Ai = fluo_column[COMP(0, i, path)];
         for (int c = 0; c < STOKES_ROWS; ++c) fluo_radiance[COMP(c, i, path)] += fluo_column[COMP(c, i, path)] * s;
         for (int j = 0; j < STOKES_NWL; ++j) {
           float cij = 0.0f;
-          for (int k = 0; k < STOKES_NWL; ++k) cij += Ci[k] * a[0][k] * X[k][j];
-          C[i][j] = cij * inv_p;
+          for (int k = 0; k < STOKES_NWL; ++k) cij += Ci[k] * X[k][j];
+          cij *= inv_p;
+          crosstalk[CROSSTALK(i, j, path)] = cij; /* normalised below */
+          sj[j] += fabs(Ai) * cij;
         }
       }
+      for (int j = 0; j < STOKES_NWL; ++j) {
+        const float inv = sj[j] > 0.0f ? 1.0f / sj[j] : 0.0f;
+        for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] *= inv;
+      }
     }
-    /* The light side: a fresh, whole, unpolarised batch. Only the products β'_j C_ij
-     * matter; β'_j = Σ_i |A_0,i| C_ij (A the camera column) makes β' measure how much
-     * each light-side lane can still bring to the camera, so Russian roulette and dead
-     * lanes work on the light side as on any plain path, and C_ij / β'_j is stored. */
     float maxb = 0.0f;
     for (int j = 0; j < STOKES_NWL; ++j) {
-      float sj = 0.0f;
-      for (int i = 0; i < STOKES_NWL; ++i)
-        sj += fabs(was_fluorescent ? fluo_column[COMP(0, i, path)] : a[0][i]) * C[i][j];
-      const float inv = sj > 0.0f ? 1.0f / sj : 0.0f;
-      for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] = C[i][j] * inv;
       path_lambda[LANE(j, path)] = lx[j];
-      path_beta[LANE(j, path)] = sj;
-      maxb = fmax(maxb, sj);
+      path_beta[LANE(j, path)] = sj[j];
+      maxb = fmax(maxb, sj[j]);
       for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, j, path)] = 0.0f;
     }
     if (!(maxb > 0.0f)) {

@@ -9,8 +9,7 @@ kernel void fluorescence_eval(int n, global const float* table, global const Dev
                               global const float* lx, global const float* lo, global float* out) {
   const int i = get_global_id(0);
   if (i >= n) return;
-  const DeviceMaterial m = materials[mat];
-  out[i] = fluorescence_density(table, &m, lx[i], lo[i]);
+  out[i] = fluorescence_density(table, materials + mat, lx[i], lo[i]);
 }
 
 /* count light-side batches, batch i from u = rng_uniform(key(seed, i, 0), 0), and the
@@ -21,11 +20,11 @@ kernel void light_side_batches(uint seed, int count, global const float* table, 
                                global float* X) {
   const int i = get_global_id(0);
   if (i >= count) return;
-  const DeviceMaterial m = materials[mat];
+  global const DeviceMaterial* m = materials + mat;
   float lx[STOKES_NWL], px[STOKES_NWL], cam[STOKES_NWL], x[STOKES_NWL][STOKES_NWL];
-  excitation_sample_batch(table, &m, rng_uniform(rng_key(seed, (uint)i, 0u), 0u), lx, px);
+  excitation_sample_batch(table, m, rng_uniform(rng_key(seed, (uint)i, 0u), 0u), lx, px);
   for (int a = 0; a < STOKES_NWL; ++a) cam[a] = camera[i * STOKES_NWL + a];
-  crosstalk_matrix(table, &m, cam, lx, px, x);
+  crosstalk_matrix(table, m, cam, lx, px, x);
   for (int a = 0; a < STOKES_NWL; ++a) {
     lambda[i * STOKES_NWL + a] = lx[a];
     pdf[i * STOKES_NWL + a] = px[a];
