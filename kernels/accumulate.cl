@@ -13,6 +13,9 @@
 #include "path_args.h"
 #include "spectrum_table.h"
 #include "wavelength.h"
+#if STOKES_FLUORESCENCE
+#include "fluorescent_state.h"
+#endif
 
 #ifndef STOKES_NWL
 #define STOKES_NWL 8
@@ -71,15 +74,18 @@ kernel void accumulate_film(uint count, PATH_POOL_PARAMS, global const float* sp
 kernel void accumulate_fluorescent(global const int* fluo_queue, global const int* queue_counts, PATH_POOL_PARAMS,
                                    global const float* spectra, float band_start, float band_step, int band_count,
                                    float inv_y_integral, global float* film_bands, global float* film_xyz,
-                                   FLUO_POOL_PARAMS) {
+                                   FLUO_POOL_PARAMS, global const float* fluorescence_table,
+                                   global const DeviceMaterial* materials) {
   const int q = get_global_id(0);
   if (q >= queue_counts[QUEUE_NEXT]) return;
   const int i = fluo_queue[q];
-  float lambda[STOKES_NWL], light_side[STOKES_NWL], L[STOKES_NWL];
+  float lambda[STOKES_NWL], lx[STOKES_NWL], light_side[STOKES_NWL], L[STOKES_NWL], C[STOKES_NWL][STOKES_NWL];
+  for (int k = 0; k < STOKES_NWL; ++k) lx[k] = path_lambda[LANE(k, i)];
+  crosstalk_load(pool, i, path_flags[i], lx, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material, C);
   for (int k = 0; k < STOKES_NWL; ++k) {
     lambda[k] = fluo_lambda[LANE(k, i)];
     float s = 0.0f;
-    for (int j = 0; j < STOKES_NWL; ++j) s += crosstalk[CROSSTALK(k, j, i)] * path_radiance[LANE(j, i)];
+    for (int j = 0; j < STOKES_NWL; ++j) s += C[k][j] * path_radiance[LANE(j, i)];
     light_side[k] = s;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) {

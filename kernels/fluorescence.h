@@ -93,6 +93,29 @@ inline void excitation_sample_batch(global const float* table, global const Devi
   }
 }
 
+/* out_j = F(lx_j → lambda) · w_j for one camera wavelength and a light-side batch (the
+ * lanes whose λ'_j lies outside the excitation grid give 0). */
+inline void crosstalk_row(global const float* table, global const DeviceMaterial* m, float lambda, const float* lx,
+                          const float* w, float* out) {
+  global const float* block = table + m->fluo_offset;
+  const int nx = m->fluo_excitation_count, no = m->fluo_emission_count;
+  global const float* D = fluorescence_matrix(block);
+  int o;
+  float to;
+  const int in = grid_locate(lambda, block[1], block[2], no, &o, &to);
+  const float inv_step = 1.0f / block[2];
+  for (int j = 0; j < STOKES_NWL; ++j) {
+    int x;
+    float tx;
+    float v = 0.0f;
+    if (in && lambda > lx[j] && grid_locate(lx[j], block[0], block[2], nx, &x, &tx)) {
+      global const float* r = D + (size_t)o * nx + x;
+      v = mix(mix(r[0], r[1], tx), mix(r[nx], r[nx + 1], tx), to) * inv_step * w[j];
+    }
+    out[j] = v;
+  }
+}
+
 /* X_ij of the header comment, row i (camera lane) by column j (light-side lane). The grid
  * positions of every wavelength are found once, then each entry is four reads. */
 inline void crosstalk_matrix(global const float* table, global const DeviceMaterial* m, const float* lambda,

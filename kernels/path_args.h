@@ -23,7 +23,7 @@
 /* The fluorescent state's pool buffers (shared/path_state.h), after PATH_POOL_PARAMS. */
 #define FLUO_POOL_PARAMS                                                                  \
   global float *fluo_lambda, global float *fluo_column, global float *fluo_radiance,      \
-      global float *crosstalk
+      global float *crosstalk, global uint *fluo_material
 #define CROSSTALK(i, j, p) (((size_t)(i) * STOKES_NWL + (j)) * pool + (p))
 
 /* Index of wavelength k of path i in the per-wavelength pool buffers. */

@@ -27,6 +27,7 @@
 #include "lights.h"
 #include "vertex.h"
 #include "fluorescence.h"
+#include "fluorescent_state.h"
 #include "mueller.h"
 
 #ifndef STOKES_NWL
@@ -86,6 +87,11 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   }
   const float p_fluo = !(fw > 0.0f) ? 0.0f : !(ew > 0.0f) ? 1.0f : clamp(fw / (ew + fw), LOBE_MIN, 1.0f - LOBE_MIN);
   const int fluorescent = rng_uniform(key, DIM_BOUNCE(depth, 8)) < p_fluo;
+  /* a second event: the crosstalk the path has, to the camera from the current lanes */
+  float Cold[STOKES_NWL][STOKES_NWL];
+  if (fluorescent && was_fluorescent)
+    crosstalk_load(pool, path, flags, lambda, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material,
+                   Cold);
   /* Light gathered from here on in the current lanes goes to path_radiance unless the
    * path now crosses into a new light side: then it is the camera's (first event) or must
    * be brought to the camera's lanes (a second event), and goes to fluo_radiance. */
@@ -118,7 +124,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
             /* to the camera's lanes: a_c,i Σ_k C_ik (a_0,k t_k) */
             for (int i = 0; i < STOKES_NWL; ++i) {
               float s = 0.0f;
-              for (int k = 0; k < STOKES_NWL; ++k) s += crosstalk[CROSSTALK(i, k, path)] * a[0][k] * t[k];
+              for (int k = 0; k < STOKES_NWL; ++k) s += Cold[i][k] * a[0][k] * t[k];
               for (int c = 0; c < STOKES_ROWS; ++c) shadow_contrib[COMP(c, i, sidx)] = fluo_column[COMP(c, i, path)] * s;
             }
           } else {
@@ -172,7 +178,9 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
      * radiance). Only the products β'_j C_ij matter; β'_j = Σ_i |A_0,i| C_ij (A the camera
      * column) makes β' measure how much each light-side lane can still bring to the
      * camera, so Russian roulette and dead lanes work on the light side as on any plain
-     * path; C_ij / β'_j is stored. */
+     * path. After a first event C_ij / β'_j = F(λ'_j → λ_i) k_j with
+     * k_j = 1 / (N p_x(λ'_j) Σ_i |a_i| X_ij): k and the material are stored, C is
+     * recomputed where it is needed (fluorescent_state.h). */
     const float inv_p = 1.0f / p_fluo;
     float sj[STOKES_NWL];
     if (!was_fluorescent) {
@@ -187,23 +195,22 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
       for (int j = 0; j < STOKES_NWL; ++j) {
         float x = 0.0f;
         for (int i = 0; i < STOKES_NWL; ++i) x += fabs(a[0][i]) * X[i][j];
-        const float inv = x > 0.0f ? 1.0f / x : 0.0f; /* C_ij / β'_j = X_ij / Σ_i |a_i| X_ij */
-        for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] = X[i][j] * inv;
+        crosstalk[CROSSTALK(0, j, path)] = x > 0.0f ? 1.0f / (STOKES_NWL * px[j] * x) : 0.0f;
         sj[j] = x * inv_p;
       }
+      fluo_material[path] = tri.w;
     } else {
+      /* fold the light side so far into the camera's radiance; the composed crosstalk is
+       * stored in full */
       for (int j = 0; j < STOKES_NWL; ++j) sj[j] = 0.0f;
       for (int i = 0; i < STOKES_NWL; ++i) {
-        float Ci[STOKES_NWL], s = 0.0f;
-        for (int k = 0; k < STOKES_NWL; ++k) {
-          Ci[k] = crosstalk[CROSSTALK(i, k, path)] * a[0][k];
-          s += crosstalk[CROSSTALK(i, k, path)] * path_radiance[LANE(k, path)];
-        }
+        float s = 0.0f;
+        for (int k = 0; k < STOKES_NWL; ++k) s += Cold[i][k] * path_radiance[LANE(k, path)];
         const float Ai = fluo_column[COMP(0, i, path)];
         for (int c = 0; c < STOKES_ROWS; ++c) fluo_radiance[COMP(c, i, path)] += fluo_column[COMP(c, i, path)] * s;
         for (int j = 0; j < STOKES_NWL; ++j) {
           float cij = 0.0f;
-          for (int k = 0; k < STOKES_NWL; ++k) cij += Ci[k] * X[k][j];
+          for (int k = 0; k < STOKES_NWL; ++k) cij += Cold[i][k] * a[0][k] * X[k][j];
           cij *= inv_p;
           crosstalk[CROSSTALK(i, j, path)] = cij; /* normalised below */
           sj[j] += fabs(Ai) * cij;
@@ -213,6 +220,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
         const float inv = sj[j] > 0.0f ? 1.0f / sj[j] : 0.0f;
         for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] *= inv;
       }
+      nflags |= PATH_FLAG_CROSSTALK;
     }
     float maxb = 0.0f;
     for (int j = 0; j < STOKES_NWL; ++j) {

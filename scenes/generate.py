@@ -279,6 +279,48 @@ def torus(major, minor, nu, nv):
     return g
 
 
+def torus_knot(p, q, size, tube, nu, nv):
+    """(p, q) torus knot tube around +Y: centre line c(t) = size·((2 + cos qt) cos pt,
+    −sin qt, (2 + cos qt) sin pt)/3, tube radius `tube`, smooth normals, 2·nu·nv
+    triangles. The tube's frame is transported along the curve (no Frenet flips) and its
+    closing twist spread evenly, so the last ring meets the first."""
+    def c(t):
+        r = 2.0 + math.cos(q * t)
+        return (size * r * math.cos(p * t) / 3.0, -size * math.sin(q * t) / 3.0, size * r * math.sin(p * t) / 3.0)
+    ts = [2.0 * math.pi * i / nu for i in range(nu + 1)]
+    pts = [c(t) for t in ts]
+    tangents = [normalize(sub(c(t + 1e-4), c(t - 1e-4))) for t in ts]
+    ref = (0.0, 1.0, 0.0)
+    n0 = normalize(sub(ref, mul(tangents[0], dot(ref, tangents[0]))))
+    normals = [n0]
+    for i in range(1, nu + 1):
+        prev = normals[-1]
+        normals.append(normalize(sub(prev, mul(tangents[i], dot(prev, tangents[i])))))
+    # closing twist: the angle from the transported end frame to the start frame
+    end = normals[-1]
+    twist = math.atan2(dot(cross(end, n0), tangents[0]), dot(end, n0))
+    g = Geo()
+    for i in range(nu + 1):
+        T = tangents[i]
+        a = twist * i / nu  # rotate N about T by a
+        N0 = normals[i]
+        B0 = cross(T, N0)
+        N = add(mul(N0, math.cos(a)), mul(B0, math.sin(a)))
+        B = cross(T, N)
+        for j in range(nv + 1):
+            v = 2.0 * math.pi * j / nv
+            n = normalize(add(mul(N, math.cos(v)), mul(B, math.sin(v))))
+            g.pos.append(add(pts[i], mul(n, tube)))
+            g.nrm.append(n)
+    w = nv + 1
+    for i in range(nu):
+        for j in range(nv):
+            a = i * w + j
+            b, cc, d = a + 1, a + w + 1, a + w
+            g.idx += [a, b, cc, a, cc, d]
+    return g
+
+
 # --------------------------------------------------------------------------------------
 # Spectra and fallback colours
 # --------------------------------------------------------------------------------------
@@ -706,6 +748,58 @@ def states():
     return sc
 
 
+# The seed's Figure 4 (Wilkie, Tobler & Purgathofer 2001): metal spheres, a diffuse object,
+# a diffuse fluorescent floor and a block of lead-crystal-like glass in which the spheres
+# are reflected, under D65 or a UV blacklight. Shared by fig4() and fig4(blacklight=True).
+FIG4_BLOCK_CENTRE = (-0.75, 0.4, -0.6)
+FIG4_BLOCK_HALF = (0.55, 0.4, 0.25)
+FIG4_BLOCK_TURN_DEG = 50.0  # about +Y: the front face's normal is (sin 50°, 0, cos 50°)
+FIG4_CAMERA = ((0.3, 0.75, 3.2), (0.1, 0.35, -0.4))
+
+
+def fig4(blacklight=False):
+    """The seed's Figure 4 scene. Gold, copper and silver spheres in a row; a white (0.75)
+    diffuse (2, 3) torus knot of 22,400 triangles behind them; a measured fluorescent floor
+    (bfc450:HERPICER); an N-SF66 block (n ≈ 1.92 at 560 nm, 1.1 × 0.8 × 0.5 m) turned
+    50° so that the camera sees its front face at about 39° incidence (Brewster's angle is
+    62.5°) with the spheres reflected in it. One panel light above the back of the scene,
+    in view: D65 (radiance 10) with a dim D65 sky (0.08), or a blacklight-blue tube
+    spectrum (radiance 40) in a dark room."""
+    if blacklight:
+        sc = Scene("fig4_blacklight", "The seed's Figure 4 under a UV blacklight: Au/Cu/Ag spheres, torus knot, "
+                                      "fluorescent floor (bfc450:HERPICER), N-SF66 block; dark room")
+        light = sc.emitter("blacklight_panel", "blacklight", 40.0)
+    else:
+        sc = Scene("fig4", "The seed's Figure 4 under D65: Au/Cu/Ag spheres, torus knot, fluorescent floor "
+                           "(bfc450:HERPICER), N-SF66 block; D65 panel light and dim D65 sky")
+        light = sc.emitter("d65_panel", "D65", 10.0)
+        sc.environment("D65", 0.08)
+    floor_m = sc.fluorescent("cerise_floor", "bfc450:HERPICER", [0.6, 0.1, 0.3])
+    knot_m = sc.diffuse("knot_white", 0.75)
+    flint = sc.dielectric("N-SF66_lead_crystal", "N-SF66")
+    gold = sc.conductor("gold", "Au", 0.0)
+    copper = sc.conductor("copper", "Cu", 0.0)
+    silver = sc.conductor("silver", "Ag", 0.0)
+    root = sc.node("Fig4")
+    sc.node("Floor", parent=root, mesh=sc.mesh("Floor", [(sc.geometry(
+        quad((0, 0, -0.5), (0, 0, 4.0), (4.0, 0, 0))), floor_m)]))
+    sc.node("Light", parent=root, mesh=sc.mesh("Light", [(sc.geometry(
+        quad((0, 0, 0), (0.6, 0, 0), (0, 0, 0.12))), light)]), t=[0.1, 1.6, -0.9])
+    hx, hy, hz = FIG4_BLOCK_HALF
+    sc.node("LeadCrystalBlock", parent=root, mesh=sc.mesh("LeadCrystalBlock", [(sc.geometry(
+        box(hx, hy, hz)), flint)]), t=list(FIG4_BLOCK_CENTRE),
+        r=quat_axis_angle((0, 1, 0), math.radians(FIG4_BLOCK_TURN_DEG)))
+    sphere = sc.geometry(uv_sphere(1.0, 64, 32))
+    r = 0.28
+    for x, name, mat in ((0.1, "GoldSphere", gold), (0.75, "CopperSphere", copper), (1.4, "SilverSphere", silver)):
+        sc.node(name, parent=root, mesh=sc.mesh(name, [(sphere, mat)]), t=[x, r, -0.45], s=[r, r, r])
+    sc.node("TorusKnot", parent=root, mesh=sc.mesh("TorusKnot", [(sc.geometry(
+        torus_knot(2, 3, 0.45, 0.07, 400, 28)), knot_m)]), t=[1.1, 0.55, -1.5])
+    eye, target = FIG4_CAMERA
+    sc.camera("Camera", eye, target, 0.6, 16.0 / 9.0)
+    return sc
+
+
 def glass():
     """A dense flint (N-SF66) block and an N-BK7 sphere on a checker floor, D65 area light."""
     sc = Scene("glass", "N-SF66 block (0.8 x 0.5 x 0.5 m) and N-BK7 sphere on a checker floor "
@@ -980,7 +1074,8 @@ def check(path):
 
 def main():
     out_dir = HERE
-    scenes = [cornell(), cornell(fluorescent_floor=True), metals(), glass(), states(), bench_100k()]
+    scenes = [cornell(), cornell(fluorescent_floor=True), metals(), glass(), states(), fig4(), fig4(blacklight=True),
+              bench_100k()]
     for sc in scenes:
         sc.write(out_dir)
     print("%-12s %9s %9s %10s %9s %6s" % ("scene", "tris", "tris.bin", "bin bytes", "gltf", "nodes"))

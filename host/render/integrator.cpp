@@ -207,6 +207,8 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
     accumulate_fluo_.setArg(a++, film_bands_);
     accumulate_fluo_.setArg(a++, film_xyz_);
     a = pool_.set_fluo_args(accumulate_fluo_, a);
+    accumulate_fluo_.setArg(a++, buffers_.fluorescence);
+    accumulate_fluo_.setArg(a++, buffers_.materials);
     stages_.launch(accumulate_fluo_, "accumulate_fluorescent", count);
   }
   stages_.sync();

@@ -10,7 +10,7 @@ size_t PathPool::bytes_per_path(int nwl, bool pol, int nrows, bool fluo) {
   b += 2 * i + QUEUE_SHADE_COUNT * i;                                            // queues
   b += 2 * f4 + i + nwl * nrows * f + sizeof(cl_uint);                           // shadow rays
   if (pol) b += nwl * nrows * f4 + f4;
-  if (fluo) b += nwl * f + 2 * nrows * nwl * f + (size_t)nwl * nwl * f;
+  if (fluo) b += nwl * f + 2 * nrows * nwl * f + (size_t)nwl * nwl * f + sizeof(cl_uint);
   return b;
 }
 
@@ -39,6 +39,7 @@ PathPool::PathPool(ComputeDevice& device, size_t paths, int nwl, bool pol, int n
   fluo_column = make(fluo ? paths * nwl * nrows * f : f, "camera-side filters");
   fluo_radiance = make(fluo ? paths * nwl * nrows * f : f, "camera-side radiance");
   crosstalk = make(fluo ? paths * nwl * nwl * f : f, "crosstalk matrices");
+  fluo_material = make(fluo ? paths * u : u, "fluorescent materials");
   ray_queue = make(paths * i, "ray queue");
   next_queue = make(paths * i, "next ray queue");
   for (auto& q : shade_queue) q = make(paths * i, "shade queue");
@@ -73,6 +74,7 @@ int PathPool::set_fluo_args(cl::Kernel& k, int a) const {
   k.setArg(a++, fluo_column);
   k.setArg(a++, fluo_radiance);
   k.setArg(a++, crosstalk);
+  k.setArg(a++, fluo_material);
   return a;
 }
 

@@ -29,6 +29,7 @@ struct PathPool {
   cl::Buffer fluo_lambda;                      // float, wavelengths × P
   cl::Buffer fluo_column, fluo_radiance;       // float, rows × wavelengths × P
   cl::Buffer crosstalk;                        // float, wavelengths² × P
+  cl::Buffer fluo_material;                    // uint, P
   bool fluorescent = false;                    // the fluorescent state is allocated
   // queues
   cl::Buffer ray_queue;     // int, path indices needing extension

@@ -14,6 +14,8 @@
 #define PATH_FLAG_SINGLE_WAVELENGTH 16u /* dispersion kept one wavelength of the batch */
 #define PATH_FLAG_DEPOLARISED 64u /* plain after a depolarising event: with 4 Stokes rows,
                                      only row 0 can become non-zero again */
+#define PATH_FLAG_CROSSTALK 128u /* fluorescent: the crosstalk is stored as a full matrix (after a
+                                    second fluorescent event), not as its light-side batch */
 #define PATH_FLAG_THROUGH_SHEET 32u /* crossed a sheet since its last non-delta vertex: light
                                        found now could not have been found by NEE (shadow
                                        rays stop at sheets), so it gets MIS weight 1 */
@@ -71,10 +73,14 @@
  *   fluo_column    float  the camera side's response to unpolarised light a_c,i (Stokes
  *                         column: the S0 entries of its rows), COMP(c, i, p)
  *   fluo_radiance  float  camera-side radiance gathered so far R_c,i, COMP(c, i, p)
+ *   fluo_material  uint   the material of the fluorescent event
  *   crosstalk      float  C_ij (light-side lane j to camera lane i), (i·N + j)·P + p
  * The camera's radiance of the path is R_c,i + a_c,i Σ_j C_ij L_j, L = radiance (S0 of the
  * light side: re-emitted light is unpolarised, so its other components stay 0); accumulate
- * forms it once per path.
+ * forms it once per path. After one fluorescent event C_ij = F(λ'_j → λ_i) k_j is not
+ * stored but recomputed there from the light-side wavelengths (lambda), the material and
+ * k_j (kept in crosstalk's first row, (0·N + j)·P + p): N floats of traffic instead of N².
+ * After a second event the composed C is stored in full (PATH_FLAG_CROSSTALK).
  *
  * Shadow queue entries (one per shadow ray):
  *   shadow_o float4  origin xyz, w = tmin;   shadow_d float4 direction xyz, w = tmax

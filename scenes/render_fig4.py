@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""Renders the seed's Figure 4 (Wilkie, Tobler & Purgathofer 2001) with stokes and
+assembles the contact sheet docs/fig4.png: illumination D65 (left column) or UV
+blacklight (right column) x camera filter 50 % neutral grey, horizontal polariser,
+vertical polariser (rows), with the render settings and times printed beside it.
+
+    python3 scenes/render_fig4.py [--stokes build/stokes] [--res 640x360] [--spp 64]
+                                  [--out docs/fig4.png] [--work DIR]
+
+The scenes are scenes/fig4.gltf and scenes/fig4_blacklight.gltf (made by
+scenes/generate.py). The renders (EXR + PNG) stay in --work (default build/fig4). The
+contact sheet needs matplotlib; the script installs it with pip when it is missing (the
+renderer itself never needs Python)."""
+import argparse
+import datetime
+import json
+import os
+import re
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+ILLUMINANTS = [("D65", "fig4.gltf", 0.0), ("UV blacklight", "fig4_blacklight.gltf", 1.5)]  # name, scene, exposure EV
+FILTERS = [("50 % neutral grey", "nd:0.5"), ("horizontal polariser", "polarizer:0"),
+           ("vertical polariser", "polarizer:90")]
+
+
+def matplotlib_pyplot():
+    try:
+        import matplotlib
+    except ImportError:
+        print("render_fig4: installing matplotlib (pip) for the contact sheet", file=sys.stderr)
+        subprocess.check_call([sys.executable, "-m", "pip", "install", "--quiet", "matplotlib"])
+        import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def render(stokes, scene, flt, exposure, res, spp, out_exr):
+    cmd = [stokes, "render", os.path.join(HERE, scene), "-o", out_exr, "--res", res, "--spp", str(spp),
+           "--filter", flt, "--exposure", str(exposure), "--quiet"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("render_fig4: %s failed (%d):\n%s" % (" ".join(cmd), r.returncode, r.stderr))
+    # "<scene>: WxH, N spp, 12.3 s rendering (14.0 s total), ..."
+    m = re.search(r"([0-9.]+) s rendering \(([0-9.]+) s total\)", r.stdout + r.stderr)
+    if not m:
+        sys.exit("render_fig4: cannot read the render time from: " + r.stdout + r.stderr)
+    return float(m.group(1)), float(m.group(2))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--stokes", default=os.path.join(ROOT, "build", "stokes"))
+    ap.add_argument("--res", default="640x360")
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "fig4.png"))
+    ap.add_argument("--work", default=os.path.join(ROOT, "build", "fig4"))
+    a = ap.parse_args()
+    if not os.access(a.stokes, os.X_OK):
+        sys.exit("render_fig4: no stokes binary at %s (build first: scripts/dev.sh build)" % a.stokes)
+    os.makedirs(a.work, exist_ok=True)
+    device = subprocess.run([a.stokes, "devices"], capture_output=True, text=True).stdout
+    default_device = next((l.strip(" *") for l in device.splitlines() if l.strip().startswith("*")), "default")
+
+    runs = []
+    for ill, scene, ev in ILLUMINANTS:
+        for fname, flt in FILTERS:
+            tag = "%s_%s" % (scene.split(".")[0], flt.replace(":", "").replace(".", ""))
+            exr = os.path.join(a.work, tag + ".exr")
+            render_s, total_s = render(a.stokes, scene, flt, ev, a.res, a.spp, exr)
+            print("render_fig4: %-13s %-22s %6.1f s rendering (%.1f s total) -> %s" % (ill, fname, render_s, total_s, exr))
+            runs.append({"illumination": ill, "filter": fname, "filter_spec": flt, "scene": "scenes/" + scene,
+                         "exposure_ev": ev, "render_s": render_s, "total_s": total_s,
+                         "png": exr[:-4] + ".png"})
+
+    plt = matplotlib_pyplot()
+    import matplotlib.image as mpimg
+    fig = plt.figure(figsize=(13.5, 9.6), dpi=100)
+    grid = fig.add_gridspec(3, 3, width_ratios=[1, 1, 0.62], wspace=0.04, hspace=0.12,
+                            left=0.02, right=0.99, top=0.95, bottom=0.02)
+    for col, (ill, _, _) in enumerate(ILLUMINANTS):
+        for row, (fname, _) in enumerate(FILTERS):
+            r = next(x for x in runs if x["illumination"] == ill and x["filter"] == fname)
+            ax = fig.add_subplot(grid[row, col])
+            ax.imshow(mpimg.imread(r["png"]))
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_title("%s, %s (%.1f s)" % (ill, fname, r["render_s"]), fontsize=10)
+    info = fig.add_subplot(grid[:, 2])
+    info.axis("off")
+    commit = subprocess.run([a.stokes, "--version"], capture_output=True, text=True).stdout.strip()
+    lines = ["Figure 4 of Wilkie, Tobler &",
+             "Purgathofer (2001), rendered",
+             "by stokes", "",
+             "scenes: scenes/fig4.gltf (D65),", "  scenes/fig4_blacklight.gltf", "",
+             "settings:", "  %s, %d spp, N = 8, max depth 8" % (a.res, a.spp),
+             "  camera filters: --filter nd:0.5,", "  polarizer:0, polarizer:90",
+             "  exposure: D65 %+.1f EV," % ILLUMINANTS[0][2], "  blacklight %+.1f EV" % ILLUMINANTS[1][2], "",
+             "render times (s):"]
+    for r in runs:
+        lines.append("  %-10s %-12s %6.1f" % (r["illumination"].replace("UV ", ""), r["filter"].split(" ")[0]
+                                             if "polariser" not in r["filter"] else r["filter"].split(" ")[0][:5] + ". pol",
+                                             r["render_s"]))
+    lines += ["", "total: %.1f s" % sum(r["render_s"] for r in runs), "", "device: " + default_device[:30],
+              commit[:34], datetime.date.today().isoformat()]
+    info.text(0.02, 0.98, "\n".join(lines), va="top", ha="left", family="monospace", fontsize=9.5)
+    fig.suptitle("Polarisation and fluorescence together: D65 (left) and UV blacklight (right)", fontsize=12)
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    fig.savefig(a.out)
+    with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
+        json.dump({"settings": {"res": a.res, "spp": a.spp, "wavelengths": 8, "max_depth": 8},
+                   "device": default_device, "version": commit, "date": datetime.date.today().isoformat(),
+                   "renders": [{k: v for k, v in r.items() if k != "png"} for r in runs]}, f, indent=1)
+    print("render_fig4: contact sheet -> %s" % a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
