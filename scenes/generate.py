@@ -754,7 +754,7 @@ def states():
 FIG4_BLOCK_CENTRE = (-0.75, 0.4, -0.6)
 FIG4_BLOCK_HALF = (0.55, 0.4, 0.25)
 FIG4_BLOCK_TURN_DEG = 50.0  # about +Y: the front face's normal is (sin 50°, 0, cos 50°)
-FIG4_CAMERA = ((0.3, 0.75, 3.2), (0.1, 0.35, -0.4))
+FIG4_CAMERA = ((0.3, 0.75, 3.2), (0.15, 0.5, -0.4))
 
 
 def fig4(blacklight=False):
@@ -762,9 +762,9 @@ def fig4(blacklight=False):
     diffuse (2, 3) torus knot of 22,400 triangles behind them; a measured fluorescent floor
     (bfc450:HERPICER); an N-SF66 block (n ≈ 1.92 at 560 nm, 1.1 × 0.8 × 0.5 m) turned
     50° so that the camera sees its front face at about 39° incidence (Brewster's angle is
-    62.5°) with the spheres reflected in it. One panel light above the back of the scene,
-    in view: D65 (radiance 10) with a dim D65 sky (0.08), or a blacklight-blue tube
-    spectrum (radiance 40) in a dark room."""
+    62.5°) with the spheres reflected in it. One panel light high at the back of the
+    scene, in view: D65 (radiance 10) with a dim D65 sky (0.08), or the measured
+    blacklight-blue tube spectrum (radiance 40) in a dark room."""
     if blacklight:
         sc = Scene("fig4_blacklight", "The seed's Figure 4 under a UV blacklight: Au/Cu/Ag spheres, torus knot, "
                                       "fluorescent floor (bfc450:HERPICER), N-SF66 block; dark room")
@@ -783,8 +783,10 @@ def fig4(blacklight=False):
     root = sc.node("Fig4")
     sc.node("Floor", parent=root, mesh=sc.mesh("Floor", [(sc.geometry(
         quad((0, 0, -0.5), (0, 0, 4.0), (4.0, 0, 0))), floor_m)]))
+    # a 1.4 × 0.36 m panel high at the back, tilted to face down toward the scene and the
+    # camera (normal (0, -0.6, 0.8)), in view at the top of the frame
     sc.node("Light", parent=root, mesh=sc.mesh("Light", [(sc.geometry(
-        quad((0, 0, 0), (0.6, 0, 0), (0, 0, 0.12))), light)]), t=[0.1, 1.6, -0.9])
+        quad((0, 0, 0), (0.7, 0, 0), (0, 0.144, 0.108))), light)]), t=[0.3, 1.25, -1.9])
     hx, hy, hz = FIG4_BLOCK_HALF
     sc.node("LeadCrystalBlock", parent=root, mesh=sc.mesh("LeadCrystalBlock", [(sc.geometry(
         box(hx, hy, hz)), flint)]), t=list(FIG4_BLOCK_CENTRE),
@@ -1057,10 +1059,10 @@ def check(path):
                 assert dot(gn, sn) > 0.0, "winding disagrees with normals"
                 if emitter:
                     emit_tris += 1
-            if emitter:  # the front face must look into the scene (towards the room centre)
+            if emitter:  # the front face must look down into the scene (at most ~60° from straight down)
                 wn = mat_normal(m, normalize(cross(sub(pos[idx[1]], pos[idx[0]]), sub(pos[idx[2]], pos[idx[0]]))))
                 centre = tuple(sum(p[k] for p in wpos) / len(wpos) for k in range(3))
-                assert wn[1] < -0.99, "emitter does not face down into the scene"
+                assert wn[1] < -0.5, "emitter does not face down into the scene"
                 assert centre[1] > 0.5
             tris_flat += len(idx) // 3
     assert cam is not None, "no camera"
