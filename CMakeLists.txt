@@ -71,8 +71,12 @@ if(embree_FOUND)
   message(STATUS "Embree found: the traversal benchmark compares against it")
 endif()
 
+add_library(stokes_bench STATIC bench/render_run.cpp)
+target_link_libraries(stokes_bench PUBLIC stokes_core nlohmann_json::nlohmann_json)
 add_executable(bench_render bench/bench_render.cpp)
-target_link_libraries(bench_render PRIVATE stokes_core nlohmann_json::nlohmann_json)
+target_link_libraries(bench_render PRIVATE stokes_bench)
+add_executable(bench_report bench/bench_report.cpp)
+target_link_libraries(bench_report PRIVATE stokes_bench)
 
 # ---- tests ---------------------------------------------------------------------------------
 include(CTest)

@@ -23,8 +23,10 @@
 #include "device/device.h"
 #include "render/integrator.h"
 #include "scene/gltf_loader.h"
+#include "render_run.h"
 
 using namespace stokes;
+using namespace stokes::bench;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -78,94 +80,18 @@ Args parse(int argc, char** argv) {
   return a;
 }
 
-struct RunOptions {
-  bool polarisation = true, depolarised_return = true, fluorescence = true, state_stats = false;
-};
-
-json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const Args& args, int nwl,
-             const RunOptions& o = {}) {
-  RenderSettings rs;
-  rs.polarisation = o.polarisation;
-  rs.depolarised_return = o.depolarised_return;
-  rs.fluorescence = o.fluorescence;
-  rs.state_stats = o.state_stats;
-  rs.width = args.width;
-  rs.height = args.height;
-  rs.max_depth = args.max_depth;
-  rs.wavelengths = nwl;
-  rs.local_size = args.local_size;
-  PathTracer pt(device, scene, sb, rs);
-  pt.render_pass();  // warm-up: first-launch costs stay out of the timing
-  const RenderCounters c0 = pt.counters();
-  const KernelTimes t0 = pt.kernel_times();
-  const size_t nb = (size_t)rs.width * rs.height * rs.bands.count();
-  std::vector<double> s1(nb, 0.0), s2(nb, 0.0);
-  std::vector<float> prev = pt.film().s0;
-  double wall = 0.0;
-  for (int p = 0; p < args.passes; ++p) {
-    const auto t = std::chrono::steady_clock::now();
-    pt.render_pass();
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    const std::vector<float> cur = pt.film().s0;  // running mean over passes_done passes
-    const double n = pt.samples_per_pixel();
-    for (size_t i = 0; i < nb; ++i) {
-      const double v = cur[i] * n - prev[i] * (n - 1);  // this pass alone
-      s1[i] += v;
-      s2[i] += v * v;
-    }
-    prev = cur;
-  }
-  double var_sum = 0.0, mean_sum = 0.0;
-  for (size_t i = 0; i < nb; ++i) {
-    const double m = s1[i] / args.passes;
-    var_sum += std::max(0.0, (s2[i] / args.passes - m * m) * args.passes / (args.passes - 1.0));
-    mean_sum += m;
-  }
-  const double mean_var = var_sum / nb, mean_value = mean_sum / nb;
-  const RenderCounters& c = pt.counters();
-  const double samples = (double)(c.samples - c0.samples);
-  json kernels = json::object();
-  for (const auto& [name, ms] : pt.kernel_times().ms) {
-    auto it = t0.ms.find(name);
-    kernels[name] = ms - (it == t0.ms.end() ? 0.0 : it->second);
-  }
-  const double bounces = (double)(c.bounces - c0.bounces);
-  json states = json::object(), shade = json::object();
-  if (o.state_stats) {
-    static const char* names[4] = {"plain", "polarised", "fluorescent", "both"};
-    double total = 0.0;
-    for (int i = 0; i < 4; ++i) total += (double)(c.state_paths[i] - c0.state_paths[i]);
-    for (int i = 0; i < 4; ++i) states[names[i]] = total > 0 ? (c.state_paths[i] - c0.state_paths[i]) / total : 0.0;
-  }
-  static const char* shade_names[QUEUE_SHADE_COUNT] = {"diffuse", "conductor", "dielectric", "sheet",
-                                                       "pol_conductor", "pol_dielectric", "pol_diffuse",
-                                                       "fluorescent"};
-  for (int f = 0; f < QUEUE_SHADE_COUNT; ++f)
-    if (c.shade_paths[f] > c0.shade_paths[f])
-      shade[shade_names[f]] = (double)(c.shade_paths[f] - c0.shade_paths[f]) / samples;
-  return {{"wavelengths", nwl},
-          {"polarised_state", pt.polarised()},
-          {"fluorescent_state", pt.fluorescent()},
-          {"state_shares", states},
-          {"shade_items_per_sample", shade},
-          {"passes", args.passes},
-          {"wall_s", wall},
-          {"msamples_s", samples / wall * 1e-6},
-          {"mrays_s",
-           {{"camera", (c.camera_rays - c0.camera_rays) / wall * 1e-6},
-            {"bounce", (c.bounce_rays - c0.bounce_rays) / wall * 1e-6},
-            {"shadow", (c.shadow_rays - c0.shadow_rays) / wall * 1e-6},
-            {"total", (c.rays() - c0.rays()) / wall * 1e-6}}},
-          {"kernel_ms", kernels},
-          {"mean_queue_occupancy", bounces > 0 ? (c.occupancy_sum - c0.occupancy_sum) / bounces : 0.0},
-          {"bounces_per_pass", bounces / args.passes},
-          {"band_variance_per_sample", mean_var},
-          {"relative_noise", mean_value > 0 ? std::sqrt(mean_var) / mean_value : 0.0},
-          {"efficiency", mean_var > 0 ? 1.0 / (mean_var * wall / args.passes) : 0.0},
-          {"kernel_build_ms", pt.build_ms()}};
+RunSettings settings_of(const Args& a) {
+  RunSettings r;
+  r.width = a.width;
+  r.height = a.height;
+  r.passes = a.passes;
+  r.max_depth = a.max_depth;
+  r.local_size = a.local_size;
+  return r;
 }
 
 int run(const Args& args) {
+  const RunSettings rs = settings_of(args);
   json out;
   out["benchmark"] = "render";
   out["commit"] = STOKES_GIT_COMMIT;
@@ -188,7 +114,7 @@ int run(const Args& args) {
     Bvh bvh = build_bvh(scene.positions, scene.triangles);
     SceneBuffers sb = upload_scene(device, scene, bvh);
     json runs = json::array();
-    for (int nwl : {4, 8, 16}) runs.push_back(run_one(device, scene, sb, args, nwl));
+    for (int nwl : {4, 8, 16}) runs.push_back(run_one(device, scene, sb, rs, nwl));
     // efficiency relative to N = 8
     const double e8 = runs[1]["efficiency"].get<double>();
     for (auto& r : runs) r["efficiency_vs_n8"] = e8 > 0 ? r["efficiency"].get<double>() / e8 : 0.0;
@@ -217,10 +143,10 @@ int run(const Args& args) {
     RunOptions o_off, o_on, o_stay;
     o_off.polarisation = false;
     o_stay.depolarised_return = false;
-    json off = run_one(device, scene, sb, args, 8, o_off);
-    json on = run_one(device, scene, sb, args, 8, o_on);
+    json off = run_one(device, scene, sb, rs, 8, o_off);
+    json on = run_one(device, scene, sb, rs, 8, o_on);
     // what returning depolarised paths to the plain state saves
-    json stay = run_one(device, scene, sb, args, 8, o_stay);
+    json stay = run_one(device, scene, sb, rs, 8, o_stay);
     pol.push_back({{"scene", fs::path(file).filename().string()},
                    {"camera_polariser", through_polariser},
                    {"polarised_state_built", on["polarised_state"]},
@@ -249,8 +175,8 @@ int run(const Args& args) {
     std::cerr << "bench_render: fluorescence on/off, " << args.fluorescence_scene << "\n";
     RunOptions o_off, o_on;
     o_off.fluorescence = false;
-    json off = run_one(device, scene, sb, args, 8, o_off);
-    json on = run_one(device, scene, sb, args, 8, o_on);
+    json off = run_one(device, scene, sb, rs, 8, o_off);
+    json on = run_one(device, scene, sb, rs, 8, o_on);
     out["fluorescence_on_vs_off"] = {
         {"scene", fs::path(args.fluorescence_scene).filename().string()},
         {"fluorescent_state_built", on["fluorescent_state"]},
@@ -272,11 +198,11 @@ int run(const Args& args) {
     std::cerr << "bench_render: path states, " << args.states_scene << "\n";
     RunOptions counting;
     counting.state_stats = true;
-    json st = run_one(device, scene, sb, args, 8, counting);
+    json st = run_one(device, scene, sb, rs, 8, counting);
     RunOptions all_off;
     all_off.polarisation = all_off.fluorescence = false;
-    json off = run_one(device, scene, sb, args, 8, all_off);
-    json on = run_one(device, scene, sb, args, 8);
+    json off = run_one(device, scene, sb, rs, 8, all_off);
+    json on = run_one(device, scene, sb, rs, 8);
     out["path_states"] = {{"scene", fs::path(args.states_scene).filename().string()},
                           {"state_shares", st["state_shares"]},
                           {"shade_items_per_sample", st["shade_items_per_sample"]},

@@ -717,13 +717,19 @@ def metals():
     return sc
 
 
-def states():
+def states(fluorescent_floor=True):
     """Every path state at once: gold, copper and silver spheres and an N-SF66 block on a
     measured fluorescent floor (bfc450:HERPICER) under D65, seen through a horizontal
-    camera polariser (plain, polarised, fluorescent and both)."""
-    sc = Scene("states", "Au/Cu/Ag spheres and an N-SF66 block on a fluorescent floor "
-                         "(bfc450:HERPICER), D65 area light, horizontal camera polariser")
-    floor_m = sc.fluorescent("cerise_floor", "bfc450:HERPICER", [0.6, 0.1, 0.3])
+    camera polariser (plain, polarised, fluorescent and both). Without the fluorescent
+    floor (a grey 0.5 one): metals_glass, the strongly polarising benchmark scene."""
+    if fluorescent_floor:
+        sc = Scene("states", "Au/Cu/Ag spheres and an N-SF66 block on a fluorescent floor "
+                             "(bfc450:HERPICER), D65 area light, horizontal camera polariser")
+        floor_m = sc.fluorescent("cerise_floor", "bfc450:HERPICER", [0.6, 0.1, 0.3])
+    else:
+        sc = Scene("metals_glass", "Au/Cu/Ag spheres and an N-SF66 block on a grey floor, D65 area light, "
+                                   "horizontal camera polariser")
+        floor_m = sc.diffuse("floor_grey", 0.5)
     wall = sc.diffuse("back_wall", 0.7)
     light = sc.emitter("area_light", "D65", 8.0)
     gold = sc.conductor("gold", "Au", 0.0)
@@ -1076,8 +1082,8 @@ def check(path):
 
 def main():
     out_dir = HERE
-    scenes = [cornell(), cornell(fluorescent_floor=True), metals(), glass(), states(), fig4(), fig4(blacklight=True),
-              bench_100k()]
+    scenes = [cornell(), cornell(fluorescent_floor=True), metals(), glass(), states(), states(fluorescent_floor=False),
+              fig4(), fig4(blacklight=True), bench_100k()]
     for sc in scenes:
         sc.write(out_dir)
     print("%-12s %9s %9s %10s %9s %6s" % ("scene", "tris", "tris.bin", "bin bytes", "gltf", "nodes"))

@@ -22,9 +22,9 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
-ILLUMINANTS = [("D65", "fig4.gltf", 0.0), ("UV blacklight", "fig4_blacklight.gltf", 1.5)]  # name, scene, exposure EV
-FILTERS = [("50 % neutral grey", "nd:0.5"), ("horizontal polariser", "polarizer:0"),
-           ("vertical polariser", "polarizer:90")]
+ILLUMINANTS = [("D65", "fig4.gltf", 0.0), ("UV blacklight", "fig4_blacklight.gltf", 3.0)]  # name, scene, exposure EV
+FILTERS = [("50 % neutral grey", "nd:0.5", "grey"), ("horizontal polariser", "polarizer:0", "H pol."),
+           ("vertical polariser", "polarizer:90", "V pol.")]
 
 
 def matplotlib_pyplot():
@@ -63,12 +63,14 @@ def main():
     if not os.access(a.stokes, os.X_OK):
         sys.exit("render_fig4: no stokes binary at %s (build first: scripts/dev.sh build)" % a.stokes)
     os.makedirs(a.work, exist_ok=True)
-    device = subprocess.run([a.stokes, "devices"], capture_output=True, text=True).stdout
-    default_device = next((l.strip(" *") for l in device.splitlines() if l.strip().startswith("*")), "default")
+    # the default device: the line `stokes devices` marks with "*"
+    listing = subprocess.run([a.stokes, "devices"], capture_output=True, text=True).stdout.splitlines()
+    marked = [m.group(1).strip() for m in (re.match(r"\s*\[\d+\]\*\s*(.+)", l) for l in listing) if m]
+    default_device = marked[0] if marked else "default device"
 
     runs = []
     for ill, scene, ev in ILLUMINANTS:
-        for fname, flt in FILTERS:
+        for fname, flt, _ in FILTERS:
             tag = "%s_%s" % (scene.split(".")[0], flt.replace(":", "").replace(".", ""))
             exr = os.path.join(a.work, tag + ".exr")
             render_s, total_s = render(a.stokes, scene, flt, ev, a.res, a.spp, exr)
@@ -80,10 +82,10 @@ def main():
     plt = matplotlib_pyplot()
     import matplotlib.image as mpimg
     fig = plt.figure(figsize=(13.5, 9.6), dpi=100)
-    grid = fig.add_gridspec(3, 3, width_ratios=[1, 1, 0.62], wspace=0.04, hspace=0.12,
-                            left=0.02, right=0.99, top=0.95, bottom=0.02)
+    grid = fig.add_gridspec(3, 3, width_ratios=[1, 1, 0.62], wspace=0.04, hspace=0.14,
+                            left=0.02, right=0.99, top=0.91, bottom=0.02)
     for col, (ill, _, _) in enumerate(ILLUMINANTS):
-        for row, (fname, _) in enumerate(FILTERS):
+        for row, (fname, _, _) in enumerate(FILTERS):
             r = next(x for x in runs if x["illumination"] == ill and x["filter"] == fname)
             ax = fig.add_subplot(grid[row, col])
             ax.imshow(mpimg.imread(r["png"]))
@@ -101,11 +103,11 @@ def main():
              "  camera filters: --filter nd:0.5,", "  polarizer:0, polarizer:90",
              "  exposure: D65 %+.1f EV," % ILLUMINANTS[0][2], "  blacklight %+.1f EV" % ILLUMINANTS[1][2], "",
              "render times (s):"]
+    short = {f[0]: f[2] for f in FILTERS}
     for r in runs:
-        lines.append("  %-10s %-12s %6.1f" % (r["illumination"].replace("UV ", ""), r["filter"].split(" ")[0]
-                                             if "polariser" not in r["filter"] else r["filter"].split(" ")[0][:5] + ". pol",
-                                             r["render_s"]))
-    lines += ["", "total: %.1f s" % sum(r["render_s"] for r in runs), "", "device: " + default_device[:30],
+        lines.append("  %-11s %-7s %6.1f" % (r["illumination"].replace("UV ", ""), short[r["filter"]], r["render_s"]))
+    dev = default_device.split(":")[0].strip()
+    lines += ["", "total: %.1f s" % sum(r["render_s"] for r in runs), "", "device:", "  " + dev[:34],
               commit[:34], datetime.date.today().isoformat()]
     info.text(0.02, 0.98, "\n".join(lines), va="top", ha="left", family="monospace", fontsize=9.5)
     fig.suptitle("Polarisation and fluorescence together: D65 (left) and UV blacklight (right)", fontsize=12)

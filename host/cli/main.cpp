@@ -20,6 +20,7 @@ const char* kUsage =
     "        [--wavelengths 4|8|16] [--bands START:END:STEP] [--exposure EV] [--camera NAME]\n"
     "        [--quiet]          (stokes render --help for details)\n"
     "  stokes fresnel              complex Fresnel reflectances and phases, 0..90 degrees\n"
+    "  stokes reradiation M        a fluorescent material's matrix and spectra as CSV\n"
     "        (--ior N | --metal Cu [--wavelength 560] | --eta N --k K) [--csv]\n"
     "  stokes devices              list the OpenCL platforms and devices\n"
     "  stokes info SCENE           load a glTF scene, build its BVH, describe both\n"
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
     if (cmd == "info") return stokes::cli::cmd_info(args);
     if (cmd == "render") return stokes::cli::cmd_render(args);
     if (cmd == "fresnel") return stokes::cli::cmd_fresnel(args);
+    if (cmd == "reradiation") return stokes::cli::cmd_reradiation(args);
     throw stokes::UsageError("unknown command '" + cmd + "' (see stokes --help)");
   } catch (const stokes::Error& e) {
     std::fprintf(stderr, "stokes: error: %s\n", e.what());

@@ -1,0 +1,96 @@
+#include "render_run.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "render/integrator.h"
+
+namespace stokes::bench {
+
+using json = nlohmann::json;
+
+json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const RunSettings& args, int nwl,
+             const RunOptions& o) {
+  RenderSettings rs;
+  rs.polarisation = o.polarisation;
+  rs.depolarised_return = o.depolarised_return;
+  rs.fluorescence = o.fluorescence;
+  rs.state_stats = o.state_stats;
+  rs.width = args.width;
+  rs.height = args.height;
+  rs.max_depth = args.max_depth;
+  rs.wavelengths = nwl;
+  rs.local_size = args.local_size;
+  PathTracer pt(device, scene, sb, rs);
+  pt.render_pass();  // warm-up: first-launch costs stay out of the timing
+  const RenderCounters c0 = pt.counters();
+  const KernelTimes t0 = pt.kernel_times();
+  const size_t nb = (size_t)rs.width * rs.height * rs.bands.count();
+  std::vector<double> s1(nb, 0.0), s2(nb, 0.0);
+  std::vector<float> prev = pt.film().s0;
+  double wall = 0.0;
+  for (int p = 0; p < args.passes; ++p) {
+    const auto t = std::chrono::steady_clock::now();
+    pt.render_pass();
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    const std::vector<float> cur = pt.film().s0;  // running mean over passes_done passes
+    const double n = pt.samples_per_pixel();
+    for (size_t i = 0; i < nb; ++i) {
+      const double v = cur[i] * n - prev[i] * (n - 1);  // this pass alone
+      s1[i] += v;
+      s2[i] += v * v;
+    }
+    prev = cur;
+  }
+  double var_sum = 0.0, mean_sum = 0.0;
+  for (size_t i = 0; i < nb; ++i) {
+    const double m = s1[i] / args.passes;
+    var_sum += std::max(0.0, (s2[i] / args.passes - m * m) * args.passes / (args.passes - 1.0));
+    mean_sum += m;
+  }
+  const double mean_var = var_sum / nb, mean_value = mean_sum / nb;
+  const RenderCounters& c = pt.counters();
+  const double samples = (double)(c.samples - c0.samples);
+  json kernels = json::object();
+  for (const auto& [name, ms] : pt.kernel_times().ms) {
+    auto it = t0.ms.find(name);
+    kernels[name] = ms - (it == t0.ms.end() ? 0.0 : it->second);
+  }
+  const double bounces = (double)(c.bounces - c0.bounces);
+  json states = json::object(), shade = json::object();
+  if (o.state_stats) {
+    static const char* names[4] = {"plain", "polarised", "fluorescent", "both"};
+    double total = 0.0;
+    for (int i = 0; i < 4; ++i) total += (double)(c.state_paths[i] - c0.state_paths[i]);
+    for (int i = 0; i < 4; ++i) states[names[i]] = total > 0 ? (c.state_paths[i] - c0.state_paths[i]) / total : 0.0;
+  }
+  static const char* shade_names[QUEUE_SHADE_COUNT] = {"diffuse", "conductor", "dielectric", "sheet",
+                                                       "pol_conductor", "pol_dielectric", "pol_diffuse",
+                                                       "fluorescent"};
+  for (int f = 0; f < QUEUE_SHADE_COUNT; ++f)
+    if (c.shade_paths[f] > c0.shade_paths[f])
+      shade[shade_names[f]] = (double)(c.shade_paths[f] - c0.shade_paths[f]) / samples;
+  return {{"wavelengths", nwl},
+          {"polarised_state", pt.polarised()},
+          {"fluorescent_state", pt.fluorescent()},
+          {"state_shares", states},
+          {"shade_items_per_sample", shade},
+          {"passes", args.passes},
+          {"wall_s", wall},
+          {"msamples_s", samples / wall * 1e-6},
+          {"mrays_s",
+           {{"camera", (c.camera_rays - c0.camera_rays) / wall * 1e-6},
+            {"bounce", (c.bounce_rays - c0.bounce_rays) / wall * 1e-6},
+            {"shadow", (c.shadow_rays - c0.shadow_rays) / wall * 1e-6},
+            {"total", (c.rays() - c0.rays()) / wall * 1e-6}}},
+          {"kernel_ms", kernels},
+          {"mean_queue_occupancy", bounces > 0 ? (c.occupancy_sum - c0.occupancy_sum) / bounces : 0.0},
+          {"bounces_per_pass", bounces / args.passes},
+          {"band_variance_per_sample", mean_var},
+          {"relative_noise", mean_value > 0 ? std::sqrt(mean_var) / mean_value : 0.0},
+          {"efficiency", mean_var > 0 ? 1.0 / (mean_var * wall / args.passes) : 0.0},
+          {"kernel_build_ms", pt.build_ms()}};
+}
+
+
+}  // namespace stokes::bench

@@ -1,0 +1,29 @@
+#pragma once
+// One measured render for the benchmarks: a warm-up pass, then timed passes of a scene at
+// fixed settings. Returns, as JSON: Msamples/s, Mrays/s by kind, device time per kernel
+// (OpenCL profiling), queue occupancy, shade work per sample, the share of each path state
+// (when counted), the band variance and the Monte Carlo efficiency 1 / (variance × time),
+// and the kernel build time.
+#include <nlohmann/json.hpp>
+
+#include "device/device.h"
+#include "render/scene_buffers.h"
+#include "scene/scene.h"
+
+namespace stokes::bench {
+
+struct RunSettings {
+  int width = 256, height = 256, passes = 8;
+  uint32_t max_depth = 8;
+  size_t local_size = 0;
+};
+
+struct RunOptions {
+  bool polarisation = true, depolarised_return = true, fluorescence = true;
+  bool state_stats = false;  // count path states (costs atomics: do not time such runs)
+};
+
+nlohmann::json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const RunSettings& settings,
+                       int wavelengths, const RunOptions& options = {});
+
+}  // namespace stokes::bench

@@ -1,0 +1,105 @@
+// `stokes reradiation`: a fluorescent material's re-radiation matrix as the renderer uses it
+// (after the load-time cleaning and energy check), exported as a Donaldson CSV, with the
+// spectra that describe it: diagonal (elastic reflectance), absorbed, re-emitted, and the
+// total radiance factor under an illuminant (the seed's Figure 3).
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "common/error.h"
+#include "spectra/reradiation.h"
+#include "spectra/spectrum.h"
+
+namespace stokes::cli {
+namespace {
+
+const char* kUsage =
+    "usage: stokes reradiation (bfc450:NAME | MATRIX.csv | MATRIX.BFC) [--matrix OUT.csv] [--spectra OUT.csv]\n"
+    "                          [--illuminant NAME]\n"
+    "Loads a fluorescent material's Donaldson matrix as a scene would (negative noise clamped,\n"
+    "anti-Stokes entries dropped, energy checked) and writes\n"
+    "  --matrix   the cleaned matrix, in the Donaldson CSV form (rows emission, columns excitation)\n"
+    "  --spectra  per wavelength of the excitation grid: diagonal = elastic reflectance r;\n"
+    "             absorbed = 1 - r; reemitted = the fraction of the light at that wavelength re-emitted\n"
+    "             at longer ones; emission = the radiance factor of re-emitted light at that wavelength\n"
+    "             under the illuminant; total = r + emission (what a spectrophotometer under that\n"
+    "             illuminant would call the reflectance)\n"
+    "Without either, the spectra go to stdout. --illuminant: a named spectrum (default D65).\n";
+
+std::FILE* open_output(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw InputError(path + ": cannot write");
+  return f;
+}
+
+void write_matrix(std::FILE* f, const ReradiationMatrix& m) {
+  std::fprintf(f, "# Donaldson matrix of %s as stokes renders it (cleaned: negatives clamped, anti-Stokes "
+                  "entries dropped); worst column energy %.4f at %g nm\n",
+               m.source.c_str(), m.worst_column_energy, m.worst_column_nm);
+  std::fprintf(f, "em_nm\\ex_nm");
+  for (double x : m.excitation_nm) std::fprintf(f, ",%g", x);
+  std::fprintf(f, "\n");
+  for (size_t o = 0; o < m.emission_nm.size(); ++o) {
+    std::fprintf(f, "%g", m.emission_nm[o]);
+    for (size_t i = 0; i < m.excitation_nm.size(); ++i) std::fprintf(f, ",%.6g", m.at(o, i));
+    std::fprintf(f, "\n");
+  }
+}
+
+void write_spectra(std::FILE* f, const ReradiationMatrix& m, const Spectrum& S, const std::string& illuminant) {
+  std::fprintf(f, "# Spectra of %s; emission and total under %s\n", m.source.c_str(), illuminant.c_str());
+  std::fprintf(f, "lambda_nm,diagonal,absorbed,reemitted,emission,total\n");
+  for (size_t i = 0; i < m.excitation_nm.size(); ++i) {
+    const double l = m.excitation_nm[i];
+    // the diagonal exists where the wavelength is on both grids
+    int o_diag = -1;
+    for (size_t o = 0; o < m.emission_nm.size(); ++o)
+      if (std::abs(m.emission_nm[o] - l) < 1e-6) o_diag = (int)o;
+    const double reemitted = m.fluorescent_energy(l);
+    if (o_diag < 0) {
+      std::fprintf(f, "%g,,,%.6g,,\n", l, reemitted);
+      continue;
+    }
+    const double r = m.at((size_t)o_diag, i);
+    // re-emission into band o from every shorter excitation band, relative to the
+    // illuminant at λ_o (a radiance factor)
+    double e = 0.0;
+    for (size_t x = 0; x < m.excitation_nm.size(); ++x)
+      if (m.excitation_nm[x] < l - 1e-6) e += m.at((size_t)o_diag, x) * S(m.excitation_nm[x]);
+    e = S(l) > 0.0 ? e / S(l) : 0.0;
+    std::fprintf(f, "%g,%.6g,%.6g,%.6g,%.6g,%.6g\n", l, r, 1.0 - r, reemitted, e, r + e);
+  }
+}
+
+}  // namespace
+
+int cmd_reradiation(const std::vector<std::string>& argv) {
+  Args args(argv, {"--matrix", "--spectra", "--illuminant"}, {"--help"});
+  if (args.flag("--help") || argv.empty()) {
+    std::fputs(kUsage, argv.empty() ? stderr : stdout);
+    return argv.empty() ? kExitUsageError : 0;
+  }
+  if (args.positional().size() != 1) throw UsageError(std::string("stokes reradiation needs one material\n") + kUsage);
+  const std::string what = args.positional()[0];
+  const ReradiationMatrix m = what.rfind("bfc450:", 0) == 0 ? named_reradiation(what) : load_reradiation_file(what);
+  for (const std::string& w : m.warnings) std::fprintf(stderr, "stokes: note: %s\n", w.c_str());
+  const std::string illuminant = args.string_or("--illuminant", "D65");
+  const Spectrum S = named_spectrum(illuminant);
+  if (auto out = args.value("--matrix")) {
+    std::FILE* f = open_output(*out);
+    write_matrix(f, m);
+    std::fclose(f);
+  }
+  if (auto out = args.value("--spectra")) {
+    std::FILE* f = open_output(*out);
+    write_spectra(f, m, S, illuminant);
+    std::fclose(f);
+  }
+  if (!args.value("--matrix") && !args.value("--spectra")) write_spectra(stdout, m, S, illuminant);
+  return 0;
+}
+
+}  // namespace stokes::cli
