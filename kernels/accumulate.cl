@@ -79,13 +79,20 @@ kernel void accumulate_fluorescent(global const int* fluo_queue, global const in
   const int q = get_global_id(0);
   if (q >= queue_counts[QUEUE_NEXT]) return;
   const int i = fluo_queue[q];
-  float lambda[STOKES_NWL], lx[STOKES_NWL], light_side[STOKES_NWL], L[STOKES_NWL], C[STOKES_NWL][STOKES_NWL];
-  for (int k = 0; k < STOKES_NWL; ++k) lx[k] = path_lambda[LANE(k, i)];
-  crosstalk_load(pool, i, path_flags[i], lx, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material, C);
+  const uint flags = path_flags[i];
+  float lambda[STOKES_NWL], lx[STOKES_NWL], Lx[STOKES_NWL], w[STOKES_NWL], row[STOKES_NWL], light_side[STOKES_NWL],
+      L[STOKES_NWL];
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    lx[k] = path_lambda[LANE(k, i)];
+    Lx[k] = path_radiance[LANE(k, i)];
+  }
+  crosstalk_weights(pool, i, flags, crosstalk, w);
   for (int k = 0; k < STOKES_NWL; ++k) {
     lambda[k] = fluo_lambda[LANE(k, i)];
+    crosstalk_load_row(pool, i, flags, k, lx, w, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material,
+                       row);
     float s = 0.0f;
-    for (int j = 0; j < STOKES_NWL; ++j) s += C[k][j] * path_radiance[LANE(j, i)];
+    for (int j = 0; j < STOKES_NWL; ++j) s += row[j] * Lx[j];
     light_side[k] = s;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) {

@@ -8,21 +8,23 @@
 #include "path_args.h"
 #include "fluorescence.h"
 
-/* C[i][j], camera lane i by light-side lane j, of path p whose light-side wavelengths are
- * lx (its path_lambda). */
-inline void crosstalk_load(uint pool, int p, uint flags, const float* lx, global const float* table,
-                           global const DeviceMaterial* materials, global const float* fluo_lambda,
-                           global const float* crosstalk, global const uint* fluo_material,
-                           float C[STOKES_NWL][STOKES_NWL]) {
+/* The light-side batch weights k_j of a path whose crosstalk is not stored in full. */
+inline void crosstalk_weights(uint pool, int p, uint flags, global const float* crosstalk, float* k) {
+  for (int j = 0; j < STOKES_NWL; ++j) k[j] = (flags & PATH_FLAG_CROSSTALK) ? 0.0f : crosstalk[CROSSTALK(0, j, p)];
+}
+
+/* Row i of C (camera lane i, light-side lanes j) of path p, whose light-side wavelengths
+ * are lx (its path_lambda) and batch weights k (crosstalk_weights). One row at a time keeps
+ * the private memory at N floats. */
+inline void crosstalk_load_row(uint pool, int p, uint flags, int i, const float* lx, const float* k,
+                               global const float* table, global const DeviceMaterial* materials,
+                               global const float* fluo_lambda, global const float* crosstalk,
+                               global const uint* fluo_material, float* row) {
   if (flags & PATH_FLAG_CROSSTALK) {
-    for (int i = 0; i < STOKES_NWL; ++i)
-      for (int j = 0; j < STOKES_NWL; ++j) C[i][j] = crosstalk[CROSSTALK(i, j, p)];
+    for (int j = 0; j < STOKES_NWL; ++j) row[j] = crosstalk[CROSSTALK(i, j, p)];
     return;
   }
-  float k[STOKES_NWL];
-  for (int j = 0; j < STOKES_NWL; ++j) k[j] = crosstalk[CROSSTALK(0, j, p)];
-  global const DeviceMaterial* m = materials + fluo_material[p];
-  for (int i = 0; i < STOKES_NWL; ++i) crosstalk_row(table, m, fluo_lambda[LANE(i, p)], lx, k, C[i]);
+  crosstalk_row(table, materials + fluo_material[p], fluo_lambda[LANE(i, p)], lx, k, row);
 }
 
 #endif

@@ -87,11 +87,10 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   }
   const float p_fluo = !(fw > 0.0f) ? 0.0f : !(ew > 0.0f) ? 1.0f : clamp(fw / (ew + fw), LOBE_MIN, 1.0f - LOBE_MIN);
   const int fluorescent = rng_uniform(key, DIM_BOUNCE(depth, 8)) < p_fluo;
-  /* a second event: the crosstalk the path has, to the camera from the current lanes */
-  float Cold[STOKES_NWL][STOKES_NWL];
-  if (fluorescent && was_fluorescent)
-    crosstalk_load(pool, path, flags, lambda, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material,
-                   Cold);
+  /* a second event: the crosstalk the path has, to the camera from the current lanes, is
+   * read (or recomputed) one row at a time */
+  float kold[STOKES_NWL], Crow[STOKES_NWL];
+  if (fluorescent && was_fluorescent) crosstalk_weights(pool, path, flags, crosstalk, kold);
   /* Light gathered from here on in the current lanes goes to path_radiance unless the
    * path now crosses into a new light side: then it is the camera's (first event) or must
    * be brought to the camera's lanes (a second event), and goes to fluo_radiance. */
@@ -123,8 +122,10 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
           if (fluorescent && was_fluorescent) {
             /* to the camera's lanes: a_c,i Σ_k C_ik (a_0,k t_k) */
             for (int i = 0; i < STOKES_NWL; ++i) {
+              crosstalk_load_row(pool, path, flags, i, lambda, kold, fluorescence_table, materials, fluo_lambda,
+                                 crosstalk, fluo_material, Crow);
               float s = 0.0f;
-              for (int k = 0; k < STOKES_NWL; ++k) s += Cold[i][k] * a[0][k] * t[k];
+              for (int k = 0; k < STOKES_NWL; ++k) s += Crow[k] * a[0][k] * t[k];
               for (int c = 0; c < STOKES_ROWS; ++c) shadow_contrib[COMP(c, i, sidx)] = fluo_column[COMP(c, i, path)] * s;
             }
           } else {
@@ -204,13 +205,16 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
        * stored in full */
       for (int j = 0; j < STOKES_NWL; ++j) sj[j] = 0.0f;
       for (int i = 0; i < STOKES_NWL; ++i) {
+        /* row i of the old crosstalk is read before row i of the new one overwrites it */
+        crosstalk_load_row(pool, path, flags, i, lambda, kold, fluorescence_table, materials, fluo_lambda, crosstalk,
+                           fluo_material, Crow);
         float s = 0.0f;
-        for (int k = 0; k < STOKES_NWL; ++k) s += Cold[i][k] * path_radiance[LANE(k, path)];
+        for (int k = 0; k < STOKES_NWL; ++k) s += Crow[k] * path_radiance[LANE(k, path)];
         const float Ai = fluo_column[COMP(0, i, path)];
         for (int c = 0; c < STOKES_ROWS; ++c) fluo_radiance[COMP(c, i, path)] += fluo_column[COMP(c, i, path)] * s;
         for (int j = 0; j < STOKES_NWL; ++j) {
           float cij = 0.0f;
-          for (int k = 0; k < STOKES_NWL; ++k) cij += Cold[i][k] * a[0][k] * X[k][j];
+          for (int k = 0; k < STOKES_NWL; ++k) cij += Crow[k] * a[0][k] * X[k][j];
           cij *= inv_p;
           crosstalk[CROSSTALK(i, j, path)] = cij; /* normalised below */
           sj[j] += fabs(Ai) * cij;

@@ -316,6 +316,21 @@ TEST(Fluorescence, ClosedFluorescentRoomMatchesTheSpectralIntegralEquation) {
   EXPECT_GT(above_elastic, 3);
 }
 
+// N = 16 with a pool of tens of thousands of paths: the fluorescent kernels' private
+// arrays (N × N) once overflowed PoCL's work-group stack when it chose the group size; the
+// result must also be right (as N = 8 is, within noise).
+TEST(Fluorescence, SixteenWavelengthsWithALargePool) {
+  const ReradiationMatrix m = dye();
+  const Scene s = lit_plane(fluorescent(m), box(380, 700, 1.0));
+  const double expected = predicted_band(m, box(380, 700, 1.0), 379, 701, 600, 610);
+  for (int n : {8, 16}) {
+    RenderSettings rs = settings(200, 2, n);
+    const PassStats st = render_passes(s, rs, 2);
+    const RegionEstimate r = band_region(st, 22);  // 600-610 nm: re-emission
+    EXPECT_NEAR(r.mean, expected, 3 * r.se + 1e-6 * expected) << "N " << n;
+  }
+}
+
 // Polarised light on a fluorescent surface and on glass, Stokes output: light from an
 // emitter behind a polariser. What the fluorescent plane sends back (elastic and
 // re-emitted) is unpolarised; the glass's reflection of the polarised light is polarised.

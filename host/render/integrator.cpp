@@ -147,7 +147,8 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
       static const char* names[QUEUE_SHADE_COUNT] = {"shade_diffuse",       "shade_conductor",      "shade_dielectric",
                                                      "shade_sheet",         "shade_pol_conductor",  "shade_pol_dielectric",
                                                      "shade_pol_diffuse",   "shade_fluorescent"};
-      stages_.launch(k, names[f], count);
+      if (f == SHADE_FLUORESCENT) stages_.launch_bounded(k, names[f], count, 32);
+      else stages_.launch(k, names[f], count);
     }
 
     a = 0;
@@ -209,7 +210,7 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
     a = pool_.set_fluo_args(accumulate_fluo_, a);
     accumulate_fluo_.setArg(a++, buffers_.fluorescence);
     accumulate_fluo_.setArg(a++, buffers_.materials);
-    stages_.launch(accumulate_fluo_, "accumulate_fluorescent", count);
+    stages_.launch_bounded(accumulate_fluo_, "accumulate_fluorescent", count, 32);
   }
   stages_.sync();
 }

@@ -61,6 +61,22 @@ void TraversalStages::launch(cl::Kernel& k, const std::string& name, size_t item
   pending_.emplace_back(name, e);
 }
 
+void TraversalStages::launch_bounded(cl::Kernel& k, const std::string& name, size_t items, size_t max_local) {
+  if (stage_.local_size) return launch(k, name, items);
+  // Without a size, PoCL chooses one per launch, up to thousands of work-items, whose
+  // private arrays then share one stack: bound it. Global size padded to the group size.
+  const size_t l = std::min<size_t>(max_local, 64);
+  const size_t global = std::max<size_t>(l, (items + l - 1) / l * l);
+  cl::Event e;
+  try {
+    device_.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), cl::NDRange(l), nullptr, &e);
+  } catch (const cl::Error& err) {
+    throw DeviceError("cannot launch kernel " + name + " on '" + device_.info().name + "': " +
+                      cl_error_name(err.err()));
+  }
+  pending_.emplace_back(name, e);
+}
+
 void TraversalStages::sync() {
   device_.finish();
   for (const auto& [name, e] : pending_) times_.add(name, e);

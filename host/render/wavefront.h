@@ -58,6 +58,9 @@ class TraversalStages {
   cl::NDRange global_range(size_t items) const;
   cl::NDRange local_range() const;
   void launch(cl::Kernel& k, const std::string& name, size_t items);
+  // The same with a work-group size of at most `max_local` (kernels with large private
+  // arrays: the fluorescent state's N × N crosstalk), used when no size was set.
+  void launch_bounded(cl::Kernel& k, const std::string& name, size_t items, size_t max_local);
 
  private:
   ComputeDevice& device_;
