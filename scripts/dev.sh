@@ -6,7 +6,8 @@
 #   scripts/dev.sh render    install + build + render the default scene (scenes/cornell.gltf)
 #                            to cornell.exr + cornell.png in the repository root
 #   scripts/dev.sh test      install + build + run the test suite (ctest)
-#   scripts/dev.sh bench     install + build + run the benchmarks (JSON on stdout)
+#   scripts/dev.sh bench     install + build + run the benchmarks (JSON on stdout; the report
+#                            also into bench/results/ and docs/performance.md)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -52,7 +53,8 @@ case "$cmd" in
   bench)
     install_missing; build
     "$build_dir/bench_traversal"
-    "$build_dir/bench_render" ;;
+    "$build_dir/bench_render"
+    "$build_dir/bench_report" ;;  # writes bench/results/<date>-<device>.json and docs/performance.md
   *)
     echo "usage: scripts/dev.sh build|render|test|bench" >&2; exit 2 ;;
 esac
