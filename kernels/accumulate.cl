@@ -92,7 +92,7 @@ kernel void accumulate_fluorescent(global const int* fluo_queue, global const in
     crosstalk_load_row(pool, i, flags, k, lx, w, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material,
                        row);
     float s = 0.0f;
-    for (int j = 0; j < STOKES_NWL; ++j) s += row[j] * Lx[j];
+    for (int j = 0; j < STOKES_NWL; ++j) s += Lx[j] != 0.0f ? row[j] * Lx[j] : 0.0f; /* (no inf · 0) */
     light_side[k] = s;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) {

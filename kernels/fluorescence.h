@@ -24,9 +24,8 @@
  *   p_x(λ'(u)) = 1 / (M (Q_{m+1} − Q_m))           (constant on each u cell)
  *
  * and λ'_j = λ'((j + u)/N). It is positive on all of [Q_0, Q_M], which covers every
- * wavelength the designed density covers, so
- * and E[Σ_j g(λ'_j) / (N p_x(λ'_j))] = ∫ g dλ' for any g that is 0 where p_x is (the
- * stratified estimator of wavelength.h). The crosstalk between a camera-side lane i and a
+ * wavelength the designed density covers, and E[Σ_j g(λ'_j) / (N p_x(λ'_j))] = ∫ g dλ'
+ * for any g that is 0 where p_x is (the stratified estimator of wavelength.h). The crosstalk between a camera-side lane i and a
  * light-side lane j is then
  *
  *   X_ij = F(λ'_j → λ_i) / (N p_x(λ'_j)),

@@ -14,7 +14,8 @@
  *   continuation: the elastic lobe with probability 1 − P_F (same wavelengths, weight
  *     r / (1 − P_F)), or the fluorescent lobe with probability P_F: the path continues at
  *     the light-side batch as a plain, unpolarised path, and C = X / P_F maps it back
- *     (stored as β'_j = Σ_i |a_0,i| C_ij and C_ij / β'_j). P_F follows the two lobes' expected contributions under the scene's light.
+ *     (the light side's throughput starts at β'_j = Σ_i |a_0,i| C_ij; of C / β' only the
+ *     batch weights k_j and the material are stored, fluorescent_state.h). P_F follows the two lobes' expected contributions under the scene's light.
  *
  * A path that is fluorescent already (a second fluorescent event on its light side) folds
  * what its light side gathered so far into the camera's radiance and composes the
@@ -95,6 +96,15 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
    * path now crosses into a new light side: then it is the camera's (first event) or must
    * be brought to the camera's lanes (a second event), and goes to fluo_radiance. */
 
+  /* the continuation's direction, drawn first: whether the path goes on decides where this
+   * vertex's light sample goes (a path that stops at its first event keeps its own lanes) */
+  const float3 wi_c = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), rng_uniform(key, DIM_BOUNCE(depth, 3)),
+                                               rng_uniform(key, DIM_BOUNCE(depth, 4)));
+  const float3 wi_w = normalize(to_world(&v, wi_c));
+  const float gcos_c = dot(wi_w, v.ng);
+  const int continues = wi_c.z > 0.0f && gcos_c > 0.0f; /* not sent below the surface by the shading normal */
+  const int crosses = fluorescent && (was_fluorescent || continues);
+
   /* ---- next-event estimation, both lobes ---- */
   if (light_count > 0) {
     LightSample ls;
@@ -117,7 +127,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
           any |= t[k] * a[0][k] > 0.0f;
         }
         if (any) {
-          const int target = fluorescent ? ~path : path;
+          const int target = crosses ? ~path : path;
           const int sidx = shadow_ray_push(&ls, v.p, v.ng, gcos, target, queue_counts, shadow_o, shadow_d, shadow_path);
           if (fluorescent && was_fluorescent) {
             /* to the camera's lanes: a_c,i Σ_k C_ik (a_0,k t_k) */
@@ -137,13 +147,8 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
     }
   }
 
-  /* ---- continuation: cosine-weighted direction, then the lobe ---- */
-  const float3 wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), rng_uniform(key, DIM_BOUNCE(depth, 3)),
-                                             rng_uniform(key, DIM_BOUNCE(depth, 4)));
-  if (!(wi.z > 0.0f)) return;
-  const float3 wi_w = normalize(to_world(&v, wi));
-  const float gcos = dot(wi_w, v.ng);
-  if (!(gcos > 0.0f)) return; /* the shading normal sent it below the surface */
+  /* ---- continuation: the lobe ---- */
+  if (!continues) return;
   uint nflags = flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET);
 
   if (!fluorescent) {
@@ -196,7 +201,8 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
       for (int j = 0; j < STOKES_NWL; ++j) {
         float x = 0.0f;
         for (int i = 0; i < STOKES_NWL; ++i) x += fabs(a[0][i]) * X[i][j];
-        crosstalk[CROSSTALK(0, j, path)] = x > 0.0f ? 1.0f / (STOKES_NWL * px[j] * x) : 0.0f;
+        /* (x so small that k would overflow: the lane carries nothing to the camera) */
+        crosstalk[CROSSTALK(0, j, path)] = x > 1e-30f ? 1.0f / (STOKES_NWL * px[j] * x) : 0.0f;
         sj[j] = x * inv_p;
       }
       fluo_material[path] = tri.w;
@@ -221,7 +227,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
         }
       }
       for (int j = 0; j < STOKES_NWL; ++j) {
-        const float inv = sj[j] > 0.0f ? 1.0f / sj[j] : 0.0f;
+        const float inv = sj[j] > 1e-30f ? 1.0f / sj[j] : 0.0f;
         for (int i = 0; i < STOKES_NWL; ++i) crosstalk[CROSSTALK(i, j, path)] *= inv;
       }
       nflags |= PATH_FLAG_CROSSTALK;
@@ -241,7 +247,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
              PATH_FLAG_DEPOLARISED;
   }
   path_flags[path] = nflags;
-  path_prev_pdf[path] = cosine_hemisphere_pdf(wi.z);
+  path_prev_pdf[path] = cosine_hemisphere_pdf(wi_c.z);
   path_depth[path] = depth + 1;
   ray_o[path] = (float4)(offset_ray_origin(v.p, v.ng), 0.0f);
   ray_d[path] = (float4)(wi_w, INFINITY);

@@ -133,6 +133,26 @@ TEST(Fluorescence, NarrowBandSourceInsideTheExcitationBandGivesTheEmissionSpectr
   EXPECT_NEAR(emitted_photons, 0.8 * absorbed_photons / kPi, 1e-3 * emitted_photons);
 }
 
+// Shading normals tilted 60° from the geometric one (toward the camera): the light sample
+// sees cos θ in the shading frame, and a cosine-sampled continuation can fall below the
+// surface and end the path. The light sample's contribution must still count, in the
+// path's own lanes when the path ends at its first fluorescent event (a fault once lost it).
+TEST(Fluorescence, TiltedShadingNormalsKeepTheLightSampleWhenThePathEnds) {
+  const ReradiationMatrix m = dye();
+  const Spectrum E = box(445, 455, 1.0);
+  Scene s = lit_plane(fluorescent(m), E);
+  const double tilt = 60.0 * kPi / 180.0;
+  for (glm::vec3& n : s.normals) n = glm::vec3(0.0f, (float)std::cos(tilt), (float)std::sin(tilt));
+  RenderSettings rs = settings(32, 1);
+  const PassStats st = render_passes(s, rs, 8);
+  for (int b : {19, 21, 23}) {  // 570-580, 590-600, 610-620 nm: re-emission only
+    const double lo = rs.bands.lo(b), hi = rs.bands.hi(b);
+    const double expected = predicted_band(m, E, 444, 456, lo, hi) * std::cos(tilt);
+    const RegionEstimate got = band_region(st, b);
+    EXPECT_NEAR(got.mean, expected, 3 * got.se + 1e-6 * expected) << "band " << lo << "-" << hi;
+  }
+}
+
 TEST(Fluorescence, SourceOutsideTheExcitationBandGivesOnlyTheElasticPart) {
   const ReradiationMatrix m = dye();
   const Spectrum E = box(600, 610, 1.0);  // inside the emission band, outside the excitation

@@ -132,14 +132,23 @@ TEST(Reradiation, DiagonalIsTheCsvDiagonal) {
     SCOPED_TRACE(stem);
     const auto path = bfc_dir() / (stem + "_donaldson.csv");
     const RawCsv raw = read_raw_csv(path);
-    const Spectrum r = load_donaldson_csv(path).reflectance();
-    ASSERT_EQ(r.wavelengths().size(), raw.em.size());
+    const ReradiationMatrix m = load_donaldson_csv(path);
+    const Spectrum r = m.reflectance();
+    // the excitation wavelengths below the emission grid (300-370 nm) come first
+    const size_t below = static_cast<size_t>(std::lround((raw.em[0] - raw.ex[0]) / 10.0));
+    ASSERT_EQ(r.wavelengths().size(), raw.em.size() + below);
     for (size_t o = 0; o < raw.em.size(); ++o) {
       const size_t i = static_cast<size_t>(std::lround((raw.em[o] - raw.ex[0]) / 10.0));
       ASSERT_DOUBLE_EQ(raw.ex[i], raw.em[o]);
-      EXPECT_DOUBLE_EQ(r.wavelengths()[o], raw.em[o]);
-      EXPECT_DOUBLE_EQ(r.values()[o], std::max(0.0, raw.rows[o][i]));
+      EXPECT_DOUBLE_EQ(r.wavelengths()[below + o], raw.em[o]);
+      EXPECT_DOUBLE_EQ(r.values()[below + o], std::max(0.0, raw.rows[o][i]));
       EXPECT_DOUBLE_EQ(r(raw.em[o]), std::max(0.0, raw.rows[o][i]));
+    }
+    // below it, unmeasured: the first measured value, capped by energy conservation
+    for (size_t i = 0; i < below; ++i) {
+      const double expect = std::min(r(raw.em[0]), std::max(0.0, 1.0 - m.fluorescent_energy(raw.ex[i])));
+      EXPECT_DOUBLE_EQ(r(raw.ex[i]), expect) << raw.ex[i] << " nm";
+      EXPECT_LE(r(raw.ex[i]) + m.fluorescent_energy(raw.ex[i]), 1.0 + 1e-12);
     }
   }
 }

@@ -62,10 +62,15 @@ void TraversalStages::launch(cl::Kernel& k, const std::string& name, size_t item
 }
 
 void TraversalStages::launch_bounded(cl::Kernel& k, const std::string& name, size_t items, size_t max_local) {
-  if (stage_.local_size) return launch(k, name, items);
-  // Without a size, PoCL chooses one per launch, up to thousands of work-items, whose
-  // private arrays then share one stack: bound it. Global size padded to the group size.
-  const size_t l = std::min<size_t>(max_local, 64);
+  // Without a size PoCL chooses one per launch, up to thousands of work-items, whose
+  // private arrays then share one stack: bound it (a size set by the user too), and by
+  // what the device allows for this kernel. Global size padded to the group size.
+  size_t l = std::min<size_t>(max_local, stage_.local_size ? stage_.local_size : 64);
+  try {
+    l = std::min<size_t>(l, k.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_.info().device));
+  } catch (const cl::Error&) {
+  }
+  l = std::max<size_t>(l, 1);
   const size_t global = std::max<size_t>(l, (items + l - 1) / l * l);
   cl::Event e;
   try {

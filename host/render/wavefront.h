@@ -59,7 +59,7 @@ class TraversalStages {
   cl::NDRange local_range() const;
   void launch(cl::Kernel& k, const std::string& name, size_t items);
   // The same with a work-group size of at most `max_local` (kernels with large private
-  // arrays: the fluorescent state's N × N crosstalk), used when no size was set.
+  // arrays: the fluorescent state's N × N crosstalk), whatever size was set.
   void launch_bounded(cl::Kernel& k, const std::string& name, size_t items, size_t max_local);
 
  private:

@@ -106,6 +106,18 @@ Spectrum ReradiationMatrix::reflectance() const {
   if (wl.size() < 2)
     throw InputError(source + ": fewer than 2 wavelengths are both excitation and emission "
                      "wavelengths, no reflectance");
+  // Excitation wavelengths below the first emission wavelength (the BFC-450's 300-370 nm)
+  // have no measured diagonal: hold the first measured value, capped so that no column
+  // re-radiates more than it receives (r + fluorescent energy <= 1 at every grid
+  // wavelength, hence between them: both are linear there).
+  std::vector<double> below_wl, below_v;
+  for (size_t i = 0; i < excitation_nm.size(); ++i)
+    if (excitation_nm[i] < wl.front() - kWlEps) {
+      below_wl.push_back(excitation_nm[i]);
+      below_v.push_back(std::clamp(1.0 - fluorescent_energy(excitation_nm[i]), 0.0, v.front()));
+    }
+  wl.insert(wl.begin(), below_wl.begin(), below_wl.end());
+  v.insert(v.begin(), below_v.begin(), below_v.end());
   return Spectrum::tabulated(std::move(wl), std::move(v));
 }
 

@@ -64,7 +64,9 @@ struct ReradiationMatrix {
   // Its integral over emission never exceeds fluorescent_energy(excitation).
   double fluorescence(double excitation, double emission) const;
   // The diagonal: ordinary reflectance factor at the excitation wavelengths that are
-  // also emission wavelengths.
+  // also emission wavelengths; below them (excitation wavelengths with no emission
+  // wavelength, e.g. the BFC-450's 300-370 nm) the first measured value, capped at
+  // 1 − fluorescent_energy so that energy is conserved there too; constant beyond the end.
   Spectrum reflectance() const;
   // Σ_{o: λ_o > λ_i} D[o][i]: fraction of the energy arriving at λ_i that is re-emitted
   // at longer wavelengths; linear between excitation columns, 0 outside.
