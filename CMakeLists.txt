@@ -23,12 +23,14 @@ find_path(STB_INCLUDE_DIR NAMES stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_package(embree 3 CONFIG QUIET)   # optional: only the traversal benchmark compares against it
 
 string(TIMESTAMP STOKES_BUILD_DATE "%Y-%m-%d")
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE STOKES_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT STOKES_GIT_COMMIT)
-  set(STOKES_GIT_COMMIT "unknown")
-endif()
+# The commit a build came from (stokes::git_commit(), host/common/version.h), refreshed at
+# every build, not only at configure time.
+set(STOKES_COMMIT_CPP ${CMAKE_BINARY_DIR}/generated/git_commit.cpp)
+set(STOKES_COMMIT_SCRIPT ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${STOKES_COMMIT_CPP}
+  -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake)
+execute_process(COMMAND ${STOKES_COMMIT_SCRIPT})
+add_custom_target(stokes_git_commit ALL COMMAND ${STOKES_COMMIT_SCRIPT} BYPRODUCTS ${STOKES_COMMIT_CPP}
+  COMMENT "stokes: recording the commit")
 
 # ---- the host library: everything but main() -------------------------------------------
 file(GLOB STOKES_HOST_SOURCES CONFIGURE_DEPENDS
@@ -39,15 +41,15 @@ file(GLOB STOKES_HOST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/device/*.cpp
   ${CMAKE_SOURCE_DIR}/host/render/*.cpp
   ${CMAKE_SOURCE_DIR}/host/film/*.cpp)
-add_library(stokes_core STATIC ${STOKES_HOST_SOURCES})
+add_library(stokes_core STATIC ${STOKES_HOST_SOURCES} ${STOKES_COMMIT_CPP})
+add_dependencies(stokes_core stokes_git_commit)
 target_include_directories(stokes_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}
   PRIVATE ${STB_INCLUDE_DIR})
 target_compile_definitions(stokes_core PUBLIC
   CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS
   STOKES_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  STOKES_VERSION="${PROJECT_VERSION}"
-  STOKES_GIT_COMMIT="${STOKES_GIT_COMMIT}")
+  STOKES_VERSION="${PROJECT_VERSION}")
 target_link_libraries(stokes_core PUBLIC OpenCL::OpenCL glm::glm OpenEXR::OpenEXR Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json ${STB_LIBRARY})
 # tinygltf: the Debian header, compiled once in host/scene/tinygltf_impl.cpp (with the

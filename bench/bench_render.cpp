@@ -18,6 +18,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "common/version.h"
 #include "bvh/bvh.h"
 #include "common/error.h"
 #include "device/device.h"
@@ -94,7 +95,7 @@ int run(const Args& args) {
   const RunSettings rs = settings_of(args);
   json out;
   out["benchmark"] = "render";
-  out["commit"] = STOKES_GIT_COMMIT;
+  out["commit"] = git_commit();
   out["settings"] = {{"res", std::to_string(args.width) + "x" + std::to_string(args.height)},
                      {"passes", args.passes},
                      {"max_depth", args.max_depth},

@@ -24,6 +24,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "common/version.h"
 #include "bvh/bvh.h"
 #include "common/error.h"
 #include "device/device.h"
@@ -256,7 +257,7 @@ int run(int argc, char** argv) {
   json r;
   r["benchmark"] = "report";
   r["date"] = today();
-  r["commit"] = STOKES_GIT_COMMIT;
+  r["commit"] = git_commit();
   r["json"] = fs::relative(json_path, STOKES_SOURCE_DIR).string();
   r["device"] = {{"name", info.name}, {"platform", info.platform_name}, {"type", info.type},
                  {"compute_units", info.compute_units}, {"driver", info.driver_version}};

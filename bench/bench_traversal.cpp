@@ -16,6 +16,7 @@
 #include <iostream>
 #include <thread>
 
+#include "common/version.h"
 #include "bvh/bvh.h"
 #include "common/error.h"
 #include "device/device.h"
@@ -186,7 +187,7 @@ int run(const Args& args) {
   }
   json out;
   out["benchmark"] = "traversal";
-  out["commit"] = STOKES_GIT_COMMIT;
+  out["commit"] = stokes::git_commit();
   out["version"] = STOKES_VERSION;
 
   std::cerr << "loading " << args.scene << "\n";

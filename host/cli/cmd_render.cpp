@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "common/version.h"
 #include "bvh/bvh.h"
 #include "cli/args.h"
 #include "cli/camera_filters.h"
@@ -140,7 +141,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   film.samples_requested = (uint64_t)spp;
   film.metadata["stokes:scene"] = scene_path.filename().string();
   film.metadata["stokes:device"] = info.name;
-  film.metadata["stokes:version"] = STOKES_VERSION " (" STOKES_GIT_COMMIT ")";
+  film.metadata["stokes:version"] = std::string(STOKES_VERSION " (") + git_commit() + ")";
   film.metadata["stokes:wavelengths"] = std::to_string(rs.wavelengths);
   film.metadata["stokes:maxDepth"] = std::to_string(rs.max_depth);
   film.metadata["stokes:seed"] = std::to_string(rs.seed);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/version.h"
 #include "cli/commands.h"
 #include "common/error.h"
 #include "device/device.h"
@@ -47,7 +48,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cmd == "--version") {
-      std::printf("stokes %s (%s)\n", STOKES_VERSION, STOKES_GIT_COMMIT);
+      std::printf("stokes %s (%s)\n", STOKES_VERSION, stokes::git_commit());
       return 0;
     }
     if (cmd == "devices") return stokes::cli::cmd_devices(args);
