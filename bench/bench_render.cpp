@@ -109,11 +109,9 @@ int run(const Args& args) {
   json scenes = json::array();
   for (const std::string& file : args.scenes) {
     std::cerr << "bench_render: " << file << "\n";
-    LoadOptions lo;
-    lo.default_aspect = (float)args.width / args.height;
-    Scene scene = load_gltf(file, lo);
-    Bvh bvh = build_bvh(scene.positions, scene.triangles);
-    SceneBuffers sb = upload_scene(device, scene, bvh);
+    const BenchScene b = load_bench_scene(device, file, rs);
+    const Scene& scene = b.scene;
+    const SceneBuffers& sb = b.buffers;
     json runs = json::array();
     for (int nwl : {4, 8, 16}) runs.push_back(run_one(device, scene, sb, rs, nwl));
     // efficiency relative to N = 8
@@ -129,17 +127,13 @@ int run(const Args& args) {
   // horizontal camera polariser.
   json pol = json::array();
   for (const std::string& file : args.scenes) {
-    LoadOptions lo;
-    lo.default_aspect = (float)args.width / args.height;
-    Scene scene = load_gltf(file, lo);
     const bool through_polariser = fs::path(file).stem() != "cornell";
-    if (through_polariser) {
-      CameraFilter f;
-      f.type = MaterialType::kPolarizer;
-      scene.camera.filters = {f};
-    }
-    Bvh bvh = build_bvh(scene.positions, scene.triangles);
-    SceneBuffers sb = upload_scene(device, scene, bvh);
+    CameraFilter polariser;
+    polariser.type = MaterialType::kPolarizer;
+    const BenchScene b =
+        load_bench_scene(device, file, rs, through_polariser ? std::vector<CameraFilter>{polariser} : std::vector<CameraFilter>{});
+    const Scene& scene = b.scene;
+    const SceneBuffers& sb = b.buffers;
     std::cerr << "bench_render: polarisation on/off, " << file << "\n";
     RunOptions o_off, o_on, o_stay;
     o_off.polarisation = false;
@@ -168,11 +162,9 @@ int run(const Args& args) {
   // share of path vertices in each state, counted by the sort stage in a separate run (the
   // counting costs atomics; the timed runs do not count).
   if (!args.fluorescence_scene.empty()) {
-    LoadOptions lo;
-    lo.default_aspect = (float)args.width / args.height;
-    Scene scene = load_gltf(args.fluorescence_scene, lo);
-    Bvh bvh = build_bvh(scene.positions, scene.triangles);
-    SceneBuffers sb = upload_scene(device, scene, bvh);
+    const BenchScene b = load_bench_scene(device, args.fluorescence_scene, rs);
+    const Scene& scene = b.scene;
+    const SceneBuffers& sb = b.buffers;
     std::cerr << "bench_render: fluorescence on/off, " << args.fluorescence_scene << "\n";
     RunOptions o_off, o_on;
     o_off.fluorescence = false;
@@ -191,11 +183,9 @@ int run(const Args& args) {
         {"kernel_build_ms_off", off["kernel_build_ms"]}};
   }
   if (!args.states_scene.empty()) {
-    LoadOptions lo;
-    lo.default_aspect = (float)args.width / args.height;
-    Scene scene = load_gltf(args.states_scene, lo);
-    Bvh bvh = build_bvh(scene.positions, scene.triangles);
-    SceneBuffers sb = upload_scene(device, scene, bvh);
+    const BenchScene b = load_bench_scene(device, args.states_scene, rs);
+    const Scene& scene = b.scene;
+    const SceneBuffers& sb = b.buffers;
     std::cerr << "bench_render: path states, " << args.states_scene << "\n";
     RunOptions counting;
     counting.state_stats = true;

@@ -77,16 +77,14 @@ std::string slug(const std::string& s) {
   return out.empty() ? "device" : out;
 }
 
-Scene load(const SceneSpec& spec, const RunSettings& rs) {
-  LoadOptions lo;
-  lo.default_aspect = (float)rs.width / rs.height;
-  Scene s = load_gltf(fs::path(STOKES_SOURCE_DIR) / "scenes" / spec.file, lo);
+BenchScene load(ComputeDevice& device, const SceneSpec& spec, const RunSettings& rs) {
+  std::vector<CameraFilter> filters;
   if (spec.camera_polariser) {
     CameraFilter f;
     f.type = MaterialType::kPolarizer;
-    s.camera.filters = {f};
+    filters.push_back(f);
   }
-  return s;
+  return load_bench_scene(device, (fs::path(STOKES_SOURCE_DIR) / "scenes" / spec.file).string(), rs, filters);
 }
 
 // The kernel whose device time grew most from `base` to `run` (and by how much, ms).
@@ -111,9 +109,9 @@ json build_times(const DeviceInfo& info, const RunSettings& rs) {
   json out = json::array();
   for (const char* which : {"cold", "warm"}) {
     ComputeDevice device(info);
-    Scene s = load(kScenes[3], rs);
-    Bvh bvh = build_bvh(s.positions, s.triangles);
-    SceneBuffers sb = upload_scene(device, s, bvh);
+    const BenchScene b = load(device, kScenes[3], rs);
+    const Scene& s = b.scene;
+    const SceneBuffers& sb = b.buffers;
     RenderSettings r;
     r.width = 64;
     r.height = 36;
@@ -272,9 +270,9 @@ int run(int argc, char** argv) {
   ComputeDevice device(info);
   json scenes = json::array();
   for (const SceneSpec& spec : kScenes) {
-    Scene s = load(spec, rs);
-    Bvh bvh = build_bvh(s.positions, s.triangles);
-    SceneBuffers sb = upload_scene(device, s, bvh);
+    const BenchScene b = load(device, spec, rs);
+    const Scene& s = b.scene;
+    const SceneBuffers& sb = b.buffers;
     json by_n = json::array();
     for (int n : {4, 8, 16}) {
       // each configuration `reps` times, interleaved, keeping the fastest run: the machine's

@@ -3,11 +3,25 @@
 #include <chrono>
 #include <cmath>
 
+#include "bvh/bvh.h"
 #include "render/integrator.h"
+#include "scene/gltf_loader.h"
 
 namespace stokes::bench {
 
 using json = nlohmann::json;
+
+BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, const RunSettings& settings,
+                            const std::vector<CameraFilter>& camera_filters) {
+  LoadOptions lo;
+  lo.default_aspect = (float)settings.width / settings.height;
+  BenchScene b;
+  b.scene = load_gltf(file, lo);
+  if (!camera_filters.empty()) b.scene.camera.filters = camera_filters;
+  const Bvh bvh = build_bvh(b.scene.positions, b.scene.triangles);
+  b.buffers = upload_scene(device, b.scene, bvh);
+  return b;
+}
 
 json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const RunSettings& args, int nwl,
              const RunOptions& o) {

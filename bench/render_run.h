@@ -6,6 +6,9 @@
 // and the kernel build time.
 #include <nlohmann/json.hpp>
 
+#include <string>
+#include <vector>
+
 #include "device/device.h"
 #include "render/scene_buffers.h"
 #include "scene/scene.h"
@@ -22,6 +25,14 @@ struct RunOptions {
   bool polarisation = true, depolarised_return = true, fluorescence = true;
   bool state_stats = false;  // count path states (costs atomics: do not time such runs)
 };
+
+// A committed or given scene, loaded and on the device (the camera's aspect from `settings`).
+struct BenchScene {
+  Scene scene;
+  SceneBuffers buffers;
+};
+BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, const RunSettings& settings,
+                            const std::vector<CameraFilter>& camera_filters = {});
 
 nlohmann::json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const RunSettings& settings,
                        int wavelengths, const RunOptions& options = {});

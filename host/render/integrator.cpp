@@ -181,16 +181,21 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
     device_.queue().enqueueWriteBuffer(pool_.queue_counts, CL_TRUE, QUEUE_RAY * sizeof(cl_int), sizeof n, &n);
   }
 
+  // the film's arguments of both accumulate kernels: spectra, bands, Y normalisation, film
+  auto set_film_args = [&](cl::Kernel& k, int a) {
+    k.setArg(a++, buffers_.spectra);
+    k.setArg(a++, (cl_float)settings_.bands.start);
+    k.setArg(a++, (cl_float)settings_.bands.step);
+    k.setArg(a++, (cl_int)settings_.bands.count());
+    k.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
+    k.setArg(a++, film_bands_);
+    k.setArg(a++, film_xyz_);
+    return a;
+  };
   int a = 0;
   accumulate_.setArg(a++, (cl_uint)count);
   a = pool_.set_args(accumulate_, a);
-  accumulate_.setArg(a++, buffers_.spectra);
-  accumulate_.setArg(a++, (cl_float)settings_.bands.start);
-  accumulate_.setArg(a++, (cl_float)settings_.bands.step);
-  accumulate_.setArg(a++, (cl_int)settings_.bands.count());
-  accumulate_.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
-  accumulate_.setArg(a++, film_bands_);
-  accumulate_.setArg(a++, film_xyz_);
+  a = set_film_args(accumulate_, a);
   accumulate_.setArg(a++, pool_.next_queue);
   accumulate_.setArg(a++, pool_.queue_counts);
   stages_.launch(accumulate_, "accumulate_film", count);
@@ -200,13 +205,7 @@ void PathTracer::run(uint32_t first_sample, uint32_t count) {
     accumulate_fluo_.setArg(a++, pool_.next_queue);
     accumulate_fluo_.setArg(a++, pool_.queue_counts);
     a = pool_.set_args(accumulate_fluo_, a);
-    accumulate_fluo_.setArg(a++, buffers_.spectra);
-    accumulate_fluo_.setArg(a++, (cl_float)settings_.bands.start);
-    accumulate_fluo_.setArg(a++, (cl_float)settings_.bands.step);
-    accumulate_fluo_.setArg(a++, (cl_int)settings_.bands.count());
-    accumulate_fluo_.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
-    accumulate_fluo_.setArg(a++, film_bands_);
-    accumulate_fluo_.setArg(a++, film_xyz_);
+    a = set_film_args(accumulate_fluo_, a);
     a = pool_.set_fluo_args(accumulate_fluo_, a);
     accumulate_fluo_.setArg(a++, buffers_.fluorescence);
     accumulate_fluo_.setArg(a++, buffers_.materials);
