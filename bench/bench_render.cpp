@@ -104,8 +104,7 @@ int run(const Args& args) {
                      {"timing", "wall time of the timed passes, after one warm-up pass"}};
   DeviceInfo info = select_device(args.device);
   ComputeDevice device(info);
-  out["device"] = {{"name", info.name}, {"platform", info.platform_name}, {"type", info.type},
-                   {"compute_units", info.compute_units}, {"driver", info.driver_version}};
+  out["device"] = device_json(info);
   json scenes = json::array();
   for (const std::string& file : args.scenes) {
     std::cerr << "bench_render: " << file << "\n";

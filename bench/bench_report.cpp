@@ -257,8 +257,7 @@ int run(int argc, char** argv) {
   r["date"] = today();
   r["commit"] = git_commit();
   r["json"] = fs::relative(json_path, STOKES_SOURCE_DIR).string();
-  r["device"] = {{"name", info.name}, {"platform", info.platform_name}, {"type", info.type},
-                 {"compute_units", info.compute_units}, {"driver", info.driver_version}};
+  r["device"] = device_json(info);
   r["settings"] = {{"res", std::to_string(rs.width) + "x" + std::to_string(rs.height)},
                    {"passes", rs.passes},
                    {"max_depth", rs.max_depth},

@@ -11,6 +11,11 @@ namespace stokes::bench {
 
 using json = nlohmann::json;
 
+json device_json(const DeviceInfo& info) {
+  return {{"name", info.name}, {"platform", info.platform_name}, {"type", info.type},
+          {"compute_units", info.compute_units}, {"driver", info.driver_version}};
+}
+
 BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, const RunSettings& settings,
                             const std::vector<CameraFilter>& camera_filters) {
   LoadOptions lo;

@@ -26,6 +26,9 @@ struct RunOptions {
   bool state_stats = false;  // count path states (costs atomics: do not time such runs)
 };
 
+// The device a benchmark ran on, as its JSON records it.
+nlohmann::json device_json(const DeviceInfo& info);
+
 // A committed or given scene, loaded and on the device (the camera's aspect from `settings`).
 struct BenchScene {
   Scene scene;

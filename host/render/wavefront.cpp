@@ -51,14 +51,7 @@ cl::NDRange TraversalStages::global_range(size_t items) const {
 }
 
 void TraversalStages::launch(cl::Kernel& k, const std::string& name, size_t items) {
-  cl::Event e;
-  try {
-    device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_range(items), local_range(), nullptr, &e);
-  } catch (const cl::Error& err) {
-    throw DeviceError("cannot launch kernel " + name + " on '" + device_.info().name + "': " +
-                      cl_error_name(err.err()));
-  }
-  pending_.emplace_back(name, e);
+  enqueue(k, name, global_range(items), local_range());
 }
 
 void TraversalStages::launch_bounded(cl::Kernel& k, const std::string& name, size_t items, size_t max_local) {
@@ -71,10 +64,14 @@ void TraversalStages::launch_bounded(cl::Kernel& k, const std::string& name, siz
   } catch (const cl::Error&) {
   }
   l = std::max<size_t>(l, 1);
-  const size_t global = std::max<size_t>(l, (items + l - 1) / l * l);
+  enqueue(k, name, cl::NDRange(std::max<size_t>(l, (items + l - 1) / l * l)), cl::NDRange(l));
+}
+
+void TraversalStages::enqueue(cl::Kernel& k, const std::string& name, const cl::NDRange& global,
+                              const cl::NDRange& local) {
   cl::Event e;
   try {
-    device_.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), cl::NDRange(l), nullptr, &e);
+    device_.queue().enqueueNDRangeKernel(k, cl::NullRange, global, local, nullptr, &e);
   } catch (const cl::Error& err) {
     throw DeviceError("cannot launch kernel " + name + " on '" + device_.info().name + "': " +
                       cl_error_name(err.err()));

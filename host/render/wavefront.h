@@ -63,6 +63,9 @@ class TraversalStages {
   void launch_bounded(cl::Kernel& k, const std::string& name, size_t items, size_t max_local);
 
  private:
+  // Enqueues one launch and keeps its event for times().
+  void enqueue(cl::Kernel& k, const std::string& name, const cl::NDRange& global, const cl::NDRange& local);
+
   ComputeDevice& device_;
   const SceneBuffers& scene_;
   StageOptions stage_;
