@@ -8,6 +8,7 @@
 // Then polarisation on vs off, fluorescence on vs off, and the share of each path state.
 //
 //   bench_render [--scenes a.gltf,b.gltf] [--res WxH] [--passes K] [--device D] [--max-depth D]
+//                [--wavelengths 4,8,16] [--no-polarisation-comparison]
 //                [--fluorescence-scene f.gltf] [--states-scene s.gltf]
 #include <nlohmann/json.hpp>
 
@@ -22,7 +23,7 @@
 #include "bvh/bvh.h"
 #include "common/error.h"
 #include "device/device.h"
-#include "render/integrator.h"
+#include "render/renderer.h"
 #include "scene/gltf_loader.h"
 #include "render_run.h"
 
@@ -39,6 +40,8 @@ struct Args {
   size_t local_size = 0;
   uint32_t max_depth = 8;
   std::string device;
+  std::vector<int> wavelengths{4, 8, 16};
+  bool polarisation_comparison = true;
   std::string fluorescence_scene = std::string(STOKES_SOURCE_DIR) + "/scenes/cornell_fluorescent.gltf";
   std::string states_scene = std::string(STOKES_SOURCE_DIR) + "/scenes/states.gltf";
 };
@@ -68,6 +71,12 @@ Args parse(int argc, char** argv) {
       a.max_depth = (uint32_t)std::atoi(next().c_str());
     } else if (s == "--local-size") {
       a.local_size = std::strtoul(next().c_str(), nullptr, 10);
+    } else if (s == "--wavelengths") {
+      a.wavelengths.clear();
+      std::stringstream ss(next());
+      for (std::string f; std::getline(ss, f, ',');) a.wavelengths.push_back(std::atoi(f.c_str()));
+    } else if (s == "--no-polarisation-comparison") {
+      a.polarisation_comparison = false;
     } else if (s == "--device") {
       a.device = next();
     } else if (s == "--fluorescence-scene") {
@@ -110,11 +119,13 @@ int run(const Args& args) {
     std::cerr << "bench_render: " << file << "\n";
     const BenchScene b = load_bench_scene(device, file, rs);
     const Scene& scene = b.scene;
-    const SceneBuffers& sb = b.buffers;
     json runs = json::array();
-    for (int nwl : {4, 8, 16}) runs.push_back(run_one(device, scene, sb, rs, nwl));
+    double e8 = 0.0;
+    for (int nwl : args.wavelengths) {
+      runs.push_back(run_one(device, scene, rs, nwl));
+      if (nwl == 8) e8 = runs.back()["efficiency"].get<double>();
+    }
     // efficiency relative to N = 8
-    const double e8 = runs[1]["efficiency"].get<double>();
     for (auto& r : runs) r["efficiency_vs_n8"] = e8 > 0 ? r["efficiency"].get<double>() / e8 : 0.0;
     scenes.push_back({{"scene", fs::path(file).filename().string()}, {"triangles", scene.triangles.size()},
                       {"runs", runs}});
@@ -125,22 +136,21 @@ int run(const Args& args) {
   // polarising parts (cornell) must cost the same; metals and glass are seen through a
   // horizontal camera polariser.
   json pol = json::array();
-  for (const std::string& file : args.scenes) {
+  for (const std::string& file : args.polarisation_comparison ? args.scenes : std::vector<std::string>{}) {
     const bool through_polariser = fs::path(file).stem() != "cornell";
     CameraFilter polariser;
     polariser.type = MaterialType::kPolarizer;
     const BenchScene b =
         load_bench_scene(device, file, rs, through_polariser ? std::vector<CameraFilter>{polariser} : std::vector<CameraFilter>{});
     const Scene& scene = b.scene;
-    const SceneBuffers& sb = b.buffers;
     std::cerr << "bench_render: polarisation on/off, " << file << "\n";
     RunOptions o_off, o_on, o_stay;
     o_off.polarisation = false;
     o_stay.depolarised_return = false;
-    json off = run_one(device, scene, sb, rs, 8, o_off);
-    json on = run_one(device, scene, sb, rs, 8, o_on);
+    json off = run_one(device, scene, rs, 8, o_off);
+    json on = run_one(device, scene, rs, 8, o_on);
     // what returning depolarised paths to the plain state saves
-    json stay = run_one(device, scene, sb, rs, 8, o_stay);
+    json stay = run_one(device, scene, rs, 8, o_stay);
     pol.push_back({{"scene", fs::path(file).filename().string()},
                    {"camera_polariser", through_polariser},
                    {"polarised_state_built", on["polarised_state"]},
@@ -163,12 +173,11 @@ int run(const Args& args) {
   if (!args.fluorescence_scene.empty()) {
     const BenchScene b = load_bench_scene(device, args.fluorescence_scene, rs);
     const Scene& scene = b.scene;
-    const SceneBuffers& sb = b.buffers;
     std::cerr << "bench_render: fluorescence on/off, " << args.fluorescence_scene << "\n";
     RunOptions o_off, o_on;
     o_off.fluorescence = false;
-    json off = run_one(device, scene, sb, rs, 8, o_off);
-    json on = run_one(device, scene, sb, rs, 8, o_on);
+    json off = run_one(device, scene, rs, 8, o_off);
+    json on = run_one(device, scene, rs, 8, o_on);
     out["fluorescence_on_vs_off"] = {
         {"scene", fs::path(args.fluorescence_scene).filename().string()},
         {"fluorescent_state_built", on["fluorescent_state"]},
@@ -184,15 +193,14 @@ int run(const Args& args) {
   if (!args.states_scene.empty()) {
     const BenchScene b = load_bench_scene(device, args.states_scene, rs);
     const Scene& scene = b.scene;
-    const SceneBuffers& sb = b.buffers;
     std::cerr << "bench_render: path states, " << args.states_scene << "\n";
     RunOptions counting;
     counting.state_stats = true;
-    json st = run_one(device, scene, sb, rs, 8, counting);
+    json st = run_one(device, scene, rs, 8, counting);
     RunOptions all_off;
     all_off.polarisation = all_off.fluorescence = false;
-    json off = run_one(device, scene, sb, rs, 8, all_off);
-    json on = run_one(device, scene, sb, rs, 8);
+    json off = run_one(device, scene, rs, 8, all_off);
+    json on = run_one(device, scene, rs, 8);
     out["path_states"] = {{"scene", fs::path(args.states_scene).filename().string()},
                           {"state_shares", st["state_shares"]},
                           {"shade_items_per_sample", st["shade_items_per_sample"]},

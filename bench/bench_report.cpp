@@ -28,7 +28,7 @@
 #include "bvh/bvh.h"
 #include "common/error.h"
 #include "device/device.h"
-#include "render/integrator.h"
+#include "render/renderer.h"
 #include "render_run.h"
 #include "scene/gltf_loader.h"
 
@@ -111,12 +111,11 @@ json build_times(const DeviceInfo& info, const RunSettings& rs) {
     ComputeDevice device(info);
     const BenchScene b = load(device, kScenes[3], rs);
     const Scene& s = b.scene;
-    const SceneBuffers& sb = b.buffers;
     RenderSettings r;
     r.width = 64;
     r.height = 36;
     const auto t0 = std::chrono::steady_clock::now();
-    PathTracer pt(device, s, sb, r);
+    Renderer pt(device, s, r);
     const auto t1 = std::chrono::steady_clock::now();
     pt.render_pass();
     const auto t2 = std::chrono::steady_clock::now();
@@ -271,7 +270,6 @@ int run(int argc, char** argv) {
   for (const SceneSpec& spec : kScenes) {
     const BenchScene b = load(device, spec, rs);
     const Scene& s = b.scene;
-    const SceneBuffers& sb = b.buffers;
     json by_n = json::array();
     for (int n : {4, 8, 16}) {
       // each configuration `reps` times, interleaved, keeping the fastest run: the machine's
@@ -284,7 +282,7 @@ int run(int argc, char** argv) {
           RunOptions o;
           o.polarisation = c.polarisation;
           o.fluorescence = c.fluorescence;
-          json run = run_one(device, s, sb, rs, n, o);
+          json run = run_one(device, s, rs, n, o);
           if (!runs.contains(c.name) || run["msamples_s"].get<double>() > runs[c.name]["msamples_s"].get<double>())
             runs[c.name] = run;
         }

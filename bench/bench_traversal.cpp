@@ -24,7 +24,7 @@
 #include "kernels/shared/path_state.h"
 #include "render/path_pool.h"
 #include "render/scene_buffers.h"
-#include "render/wavefront.h"
+#include "render/traversal_stages.h"
 #include "scene/gltf_loader.h"
 
 #ifdef STOKES_HAVE_EMBREE
@@ -214,13 +214,15 @@ int run(const Args& args) {
   SceneBuffers sb = upload_scene(device, scene, bvh);
   StageOptions so;
   so.local_size = args.local_size;
+  const size_t n = (size_t)args.width * args.height;
+  PathPool pool(device, n, so.wavelengths);
   std::cerr << "building kernels (cold)\n";
   double cold_ms, warm_ms;
   {
-    TraversalStages cold(device, sb, so);
+    TraversalStages cold(device, sb, pool, so);
     cold_ms = cold.build_ms();
   }
-  TraversalStages stages(device, sb, so);
+  TraversalStages stages(device, sb, pool, so);
   warm_ms = stages.build_ms();
   out["kernel_build_ms"] = {{"cold", cold_ms}, {"warm", warm_ms}, {"fresh_cache", !fresh_cache.empty()},
                             {"programs", "generate.cl + extend.cl + connect.cl"}};
@@ -228,9 +230,6 @@ int run(const Args& args) {
                      {"repeat", args.repeat},
                      {"local_size", args.local_size},
                      {"wavelengths", so.wavelengths}};
-
-  const size_t n = (size_t)args.width * args.height;
-  PathPool pool(device, n, so.wavelengths);
 
   ProgramOptions po = stages.program_options();
   po.include_dirs.push_back(fs::path(STOKES_SOURCE_DIR) / "bench" / "kernels");
@@ -246,10 +245,10 @@ int run(const Args& args) {
   // camera rays: closest hit, repeated
   std::vector<double> cam_ms;
   for (int rep = 0; rep < args.repeat; ++rep) {
-    stages.generate(pool, scene.camera, args.width, args.height, 0, (uint32_t)n, 1);
+    stages.generate(scene.camera, args.width, args.height, 0, (uint32_t)n, 0, 1);
     stages.sync();
     const double before = stages.times().ms["extend_closest_hit"];
-    stages.extend(pool, n);
+    stages.extend(n);
     stages.sync();
     cam_ms.push_back(kernel_ms(stages, "extend_closest_hit", before));
   }
@@ -264,7 +263,7 @@ int run(const Args& args) {
   device.write(next_count, &zero, sizeof zero, "counter");
   int a = 0;
   const cl_float4 fallback{{scene.camera.position.x, scene.camera.position.y, scene.camera.position.z, 0.0f}};
-  bounce.setArg(a++, pool.ray_queue);
+  bounce.setArg(a++, pool.ray_queues);
   bounce.setArg(a++, pool.queue_counts);
   bounce.setArg(a++, pool.ray_o);
   bounce.setArg(a++, pool.ray_d);
@@ -280,29 +279,27 @@ int run(const Args& args) {
   bounce.setArg(a++, pool.shadow_o);
   bounce.setArg(a++, pool.shadow_d);
   bounce.setArg(a++, pool.shadow_path);
-  stages.launch(bounce, "bench_diffuse_bounce", n);
+  stages.launcher().launch(bounce, "bench_diffuse_bounce", n, stages.launcher().local_size());
   stages.sync();
   cl_int bounce_count = 0;
   device.read(next_count, &bounce_count, sizeof bounce_count, "counter");
   device.read(pool.queue_counts, counts, sizeof counts, "queue counters");
   const size_t shadow_count = (size_t)counts[QUEUE_SHADOW];
-  device.queue().enqueueCopyBuffer(next_queue, pool.ray_queue, 0, 0, (size_t)bounce_count * sizeof(cl_int));
-  counts[QUEUE_RAY] = bounce_count;
-  device.write(pool.queue_counts, counts, sizeof counts, "queue counters");
+  device.queue().enqueueCopyBuffer(next_queue, pool.ray_queues, 0, 0, (size_t)bounce_count * sizeof(cl_int));
 
   std::vector<double> bounce_ms, shadow_ms;
   for (int rep = 0; rep < args.repeat; ++rep) {
     double before = stages.times().ms["extend_closest_hit"];
-    stages.extend(pool, (size_t)bounce_count);
+    stages.extend((size_t)bounce_count);
     stages.sync();
     bounce_ms.push_back(kernel_ms(stages, "extend_closest_hit", before));
     before = stages.times().ms["connect_any_hit"];
-    stages.connect(pool, shadow_count);
+    stages.connect(shadow_count);
     stages.sync();
     shadow_ms.push_back(kernel_ms(stages, "connect_any_hit", before));
   }
   // gather the bounce rays in queue order for the comparison
-  auto queue = device.download<cl_int>(pool.ray_queue, (size_t)bounce_count, "queue");
+  auto queue = device.download<cl_int>(pool.ray_queues, (size_t)bounce_count, "queue");
   auto all_o = device.download<cl_float4>(pool.ray_o, n, "rays");
   auto all_d = device.download<cl_float4>(pool.ray_d, n, "rays");
   auto all_h = device.download<cl_float4>(pool.hit, n, "hits");

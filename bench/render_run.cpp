@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "bvh/bvh.h"
-#include "render/integrator.h"
+#include "render/renderer.h"
 #include "scene/gltf_loader.h"
 
 namespace stokes::bench {
@@ -23,13 +23,11 @@ BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, cons
   BenchScene b;
   b.scene = load_gltf(file, lo);
   if (!camera_filters.empty()) b.scene.camera.filters = camera_filters;
-  const Bvh bvh = build_bvh(b.scene.positions, b.scene.triangles);
-  b.buffers = upload_scene(device, b.scene, bvh);
+  (void)device;
   return b;
 }
 
-json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const RunSettings& args, int nwl,
-             const RunOptions& o) {
+json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args, int nwl, const RunOptions& o) {
   RenderSettings rs;
   rs.polarisation = o.polarisation;
   rs.depolarised_return = o.depolarised_return;
@@ -40,7 +38,7 @@ json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, 
   rs.max_depth = args.max_depth;
   rs.wavelengths = nwl;
   rs.local_size = args.local_size;
-  PathTracer pt(device, scene, sb, rs);
+  Renderer pt(device, scene, rs);
   pt.render_pass();  // warm-up: first-launch costs stay out of the timing
   const RenderCounters c0 = pt.counters();
   const KernelTimes t0 = pt.kernel_times();
@@ -76,6 +74,7 @@ json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, 
     kernels[name] = ms - (it == t0.ms.end() ? 0.0 : it->second);
   }
   const double bounces = (double)(c.bounces - c0.bounces);
+  const double span_ms = pt.kernel_times().span_ms - t0.span_ms;
   json states = json::object(), shade = json::object();
   if (o.state_stats) {
     static const char* names[4] = {"plain", "polarised", "fluorescent", "both"};
@@ -103,7 +102,12 @@ json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, 
             {"shadow", (c.shadow_rays - c0.shadow_rays) / wall * 1e-6},
             {"total", (c.rays() - c0.rays()) / wall * 1e-6}}},
           {"kernel_ms", kernels},
+          {"device_span_ms", span_ms},
           {"mean_queue_occupancy", bounces > 0 ? (c.occupancy_sum - c0.occupancy_sum) / bounces : 0.0},
+          {"working_item_share", c.launched_items > c0.launched_items
+                                     ? (double)(c.working_items - c0.working_items) / (c.launched_items - c0.launched_items)
+                                     : 0.0},
+          {"pool_size", pt.tracer().pool_size()},
           {"bounces_per_pass", bounces / args.passes},
           {"band_variance_per_sample", mean_var},
           {"relative_noise", mean_value > 0 ? std::sqrt(mean_var) / mean_value : 0.0},

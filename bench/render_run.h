@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "device/device.h"
-#include "render/scene_buffers.h"
 #include "scene/scene.h"
 
 namespace stokes::bench {
@@ -29,15 +28,16 @@ struct RunOptions {
 // The device a benchmark ran on, as its JSON records it.
 nlohmann::json device_json(const DeviceInfo& info);
 
-// A committed or given scene, loaded and on the device (the camera's aspect from `settings`).
+// A committed or given scene, loaded (the camera's aspect from `settings`).
 struct BenchScene {
   Scene scene;
-  SceneBuffers buffers;
 };
 BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, const RunSettings& settings,
                             const std::vector<CameraFilter>& camera_filters = {});
 
-nlohmann::json run_one(ComputeDevice& device, const Scene& scene, const SceneBuffers& sb, const RunSettings& settings,
-                       int wavelengths, const RunOptions& options = {});
+// Renders `scene` with a fresh Renderer (its kernel build and first-launch compilation
+// reported apart, as kernel_build_ms), one warm-up pass, then the timed passes.
+nlohmann::json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& settings, int wavelengths,
+                       const RunOptions& options = {});
 
 }  // namespace stokes::bench

@@ -1,6 +1,8 @@
-/* Wavefront stage 6, accumulate: adds the radiance of every path of a pass to its pixel.
- * A pass holds at most one sample per pixel, so no two work-items touch one pixel and
- * the sum is the same whatever the work-group size or queue order.
+/* Wavefront stage 6, accumulate: adds the radiance of every path that ended last bounce
+ * (finished_queue[0 .. RECYCLED), before generate reuses their slots) to its pixel. A pass starts one
+ * sample per pixel, so no two work-items touch one pixel, each pixel receives its samples
+ * in pass order and the sum is the same whatever the work-group size, the slots or the
+ * queue order.
  *
  * The batch estimator of ∫ g(λ) dλ is Σ_k g(λ_k) / (N p(λ_k)) (stratified importance
  * sampling, wavelength.h). Band b of width Δ receives the band average (1/Δ)∫_b L dλ;
@@ -17,17 +19,8 @@
 #include "fluorescent_state.h"
 #endif
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
-#ifndef STOKES_FLUORESCENCE
-#define STOKES_FLUORESCENCE 0
-#endif
-
 /* Adds component c of a path's radiance L_k at wavelengths λ_k to its pixel. */
-inline void film_add(uint pixel, int c, const float* lambda, const float* L, global const float* spectra,
-                     float band_start, float band_step, int band_count, float inv_y_integral,
-                     global float* film_bands, global float* film_xyz) {
+inline void film_add(uint pixel, int c, const float* lambda, const float* L, WAVEFRONT_PARAMS) {
   float X = 0.0f, Y = 0.0f, Z = 0.0f;
   for (int k = 0; k < STOKES_NWL; ++k) {
     if (L[k] == 0.0f || !isfinite(L[k])) continue;
@@ -44,18 +37,20 @@ inline void film_add(uint pixel, int c, const float* lambda, const float* L, glo
   film_xyz[o + 2] += Z * inv_y_integral;
 }
 
-/* Every path of the run; fluorescent ones (their radiance is on the light side) are
- * queued for accumulate_fluorescent instead, so that the N² fold runs only for them
- * (fluo_queue is the run's next-ray queue, free by now, and its counter is 0). */
-kernel void accumulate_film(uint count, PATH_POOL_PARAMS, global const float* spectra, float band_start,
-                            float band_step, int band_count, float inv_y_integral,
-                            global float* film_bands, global float* film_xyz, global int* fluo_queue,
-                            global int* queue_counts) {
-  const uint i = get_global_id(0);
-  if (i >= count) return;
+/* A finished path's pixel has one more sample. (Its slot, still in the finished queue, is
+ * where generate starts a new path next bounce.) */
+inline void sample_done(int i, WAVEFRONT_PARAMS) { film_samples[path_pixel[i]] += 1u; }
+
+/* Every path that ended this bounce; fluorescent ones (their radiance is on the light
+ * side) are queued for accumulate_fluorescent instead, so that the N² fold runs only for
+ * them. */
+kernel void accumulate_film(WAVEFRONT_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_RECYCLED]) return;
+  const int i = finished_queue[q];
 #if STOKES_FLUORESCENCE
   if (path_flags[i] & PATH_FLAG_FLUORESCENT) {
-    fluo_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = (int)i;
+    fluo_queue[atomic_inc(&queue_counts[QUEUE_FLUO])] = i;
     return;
   }
 #endif
@@ -63,21 +58,17 @@ kernel void accumulate_film(uint count, PATH_POOL_PARAMS, global const float* sp
   for (int k = 0; k < STOKES_NWL; ++k) lambda[k] = path_lambda[LANE(k, i)];
   for (int c = 0; c < STOKES_ROWS; ++c) {
     for (int k = 0; k < STOKES_NWL; ++k) L[k] = path_radiance[COMP(c, k, i)];
-    film_add(path_pixel[i], c, lambda, L, spectra, band_start, band_step, band_count, inv_y_integral, film_bands,
-             film_xyz);
+    film_add(path_pixel[i], c, lambda, L, WAVEFRONT_ARGS);
   }
+  sample_done(i, WAVEFRONT_ARGS);
 }
 
 #if STOKES_FLUORESCENCE
 /* The fluorescent paths queued by accumulate_film: camera-side radiance
  * R_c,i + a_c,i Σ_j C_ij L_j at the camera wavelengths. */
-kernel void accumulate_fluorescent(global const int* fluo_queue, global const int* queue_counts, PATH_POOL_PARAMS,
-                                   global const float* spectra, float band_start, float band_step, int band_count,
-                                   float inv_y_integral, global float* film_bands, global float* film_xyz,
-                                   FLUO_POOL_PARAMS, global const float* fluorescence_table,
-                                   global const DeviceMaterial* materials) {
+kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
   const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_NEXT]) return;
+  if (q >= queue_counts[QUEUE_FLUO]) return;
   const int i = fluo_queue[q];
   const uint flags = path_flags[i];
   float lambda[STOKES_NWL], lx[STOKES_NWL], Lx[STOKES_NWL], w[STOKES_NWL], row[STOKES_NWL], light_side[STOKES_NWL],
@@ -98,8 +89,8 @@ kernel void accumulate_fluorescent(global const int* fluo_queue, global const in
   for (int c = 0; c < STOKES_ROWS; ++c) {
     for (int k = 0; k < STOKES_NWL; ++k)
       L[k] = fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k];
-    film_add(path_pixel[i], c, lambda, L, spectra, band_start, band_step, band_count, inv_y_integral, film_bands,
-             film_xyz);
+    film_add(path_pixel[i], c, lambda, L, WAVEFRONT_ARGS);
   }
+  sample_done(i, WAVEFRONT_ARGS);
 }
 #endif

@@ -21,9 +21,7 @@
 #include "sampling.h"
 #include "spectrum_table.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
+#include "config.h"
 
 #define SMOOTH_ALPHA 1e-3f /* roughness below this is treated as a delta lobe */
 

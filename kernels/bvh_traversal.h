@@ -13,6 +13,7 @@
 #ifndef STOKES_BVH_TRAVERSAL_H
 #define STOKES_BVH_TRAVERSAL_H
 
+#include "config.h"
 #include "shared/bvh_layout.h"
 #include "shared/path_state.h"
 

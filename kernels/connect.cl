@@ -1,33 +1,14 @@
-/* Wavefront stage 5, connect: any-hit visibility of every ray in the shadow queue. */
-#include "shared/path_state.h"
+/* Wavefront stage 5, connect: the shadow rays of next-event estimation. An unoccluded ray
+ * adds its contribution to its path's radiance (or, for a ray from a fluorescent vertex
+ * marked ~path, to the camera-side radiance of the fluorescent state). One shadow ray per
+ * path per bounce, so no two work-items touch the same path.
+ *
+ * connect_any_hit is the same traversal without the path tracer: visibility only, for the
+ * traversal tests and benchmarks. */
+#include "path_args.h"
 #include "bvh_traversal.h"
 
-kernel void connect_any_hit(global const int* queue_counts, global const float4* shadow_o,
-                            global const float4* shadow_d, global const float* bvh_nodes,
-                            global const float* bvh_packs, global uint* shadow_visible) {
-  const int i = get_global_id(0);
-  if (i >= queue_counts[QUEUE_SHADOW]) return;
-  const float4 o = shadow_o[i];
-  const float4 d = shadow_d[i];
-  shadow_visible[i] = bvh_any_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w) ? 0u : 1u;
-}
-
-/* Shadow rays of next-event estimation: an unoccluded ray adds its contribution to its
- * path's radiance (or, for a ray from a fluorescent vertex marked ~path, to the camera-side
- * radiance of the fluorescent state). One shadow ray per path per bounce, so no two
- * work-items touch the same path. */
-#include "spectral.h"
-#include "path_args.h"
-
-#ifndef STOKES_FLUORESCENCE
-#define STOKES_FLUORESCENCE 0
-#endif
-
-kernel void connect_shadow_rays(uint pool, global const int* queue_counts, global const float4* shadow_o,
-                                global const float4* shadow_d, global const int* shadow_path,
-                                global const float* shadow_contrib, global const float* bvh_nodes,
-                                global const float* bvh_packs, global float* path_radiance,
-                                global float* fluo_radiance) {
+kernel void connect_shadow_rays(WAVEFRONT_PARAMS) {
   const int i = get_global_id(0);
   if (i >= queue_counts[QUEUE_SHADOW]) return;
   const float4 o = shadow_o[i];
@@ -43,4 +24,12 @@ kernel void connect_shadow_rays(uint pool, global const int* queue_counts, globa
 #endif
   for (int c = 0; c < STOKES_ROWS; ++c)
     for (int k = 0; k < STOKES_NWL; ++k) target[COMP(c, k, path)] += shadow_contrib[COMP(c, k, i)];
+}
+
+kernel void connect_any_hit(WAVEFRONT_PARAMS) {
+  const int i = get_global_id(0);
+  if (i >= queue_counts[QUEUE_SHADOW]) return;
+  const float4 o = shadow_o[i];
+  const float4 d = shadow_d[i];
+  shadow_visible[i] = bvh_any_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w) ? 0u : 1u;
 }

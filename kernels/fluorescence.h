@@ -38,9 +38,7 @@
 
 #include "shared/scene_layout.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
+#include "config.h"
 
 /* The material's block in the fluorescence table (shared/scene_layout.h, DeviceMaterial):
  *   [0] ex_lo  [1] em_lo  [2] step (nm)  [3] M

@@ -1,40 +1,28 @@
-/* Wavefront stage 1, generate: camera rays for a run of path slots.
- * Slot i (i < count) starts sample id first_sample + i: pixel = id mod (width·height),
- * sample = id div (width·height). Each path gets a wavelength batch, stratified with one
+/* Wavefront stage 1, generate: camera rays into free path slots (regeneration: the pool
+ * is refilled every bounce as paths finish). The new paths take first the slots of the
+ * paths that finished last bounce (finished_queue[0 .. RECYCLED)), then slots from the top
+ * of the free stack (free_queue[0 .. FREE), popped from FREE − 1 down); the g-th starts
+ * pixel GEN_PIXEL + g, sample GEN_SAMPLE (the host's control entries of the counter
+ * block) and is appended to the current ray queue after the paths that go on. Each path gets a wavelength batch, stratified with one
  * random offset and importance-sampled over the sensor's range (wavelength.h), a unit
  * throughput and no radiance yet; the slot is queued for extension. */
 #include "path_args.h"
 #include "rng.h"
+#include "sample_dims.h"
 #include "camera.h"
 #include "wavelength.h"
 #include "spectral.h"
 #include "sheets.h"
 
-#ifndef STOKES_POLARISATION
-#define STOKES_POLARISATION 0
-#endif
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
-
-/* RNG dimensions used by this stage */
-#define DIM_PIXEL_X 0u
-#define DIM_PIXEL_Y 1u
-#define DIM_LAMBDA 2u
-
-kernel void generate_camera_rays(uint first_sample, uint count, uint width, uint height, uint seed,
-                                 float4 cam_origin, float4 cam_forward, float4 cam_right,
-                                 float4 cam_up, PATH_POOL_PARAMS, global int* ray_queue,
-                                 global int* queue_counts, global const DeviceMaterial* camera_filters,
-                                 uint camera_filter_count, global const float* spectra) {
-  const uint i = get_global_id(0);
-  if (i == 0) queue_counts[QUEUE_RAY] = (int)count;
-  if (i >= count) return;
-  const uint id = first_sample + i;
-  const uint npix = width * height;
-  const uint pixel = id % npix;
-  const uint sample = id / npix;
+kernel void generate_camera_rays(WAVEFRONT_PARAMS) {
+  const int n = queue_counts[QUEUE_GEN_COUNT];
+  const int g = get_global_id(0);
+  if (g >= n) return;
+  const int recycled = queue_counts[QUEUE_RECYCLED];
+  const int i = g < recycled ? finished_queue[g] : free_queue[queue_counts[QUEUE_FREE] - 1 - (g - recycled)];
+  const uint pixel = (uint)(queue_counts[QUEUE_GEN_PIXEL] + g);
+  const uint sample = (uint)queue_counts[QUEUE_GEN_SAMPLE];
   const uint key = rng_key(seed, pixel, sample);
   const float sx = ((float)(pixel % width) + rng_uniform(key, DIM_PIXEL_X)) / (float)width;
   const float sy = ((float)(pixel / width) + rng_uniform(key, DIM_PIXEL_Y)) / (float)height;
@@ -92,5 +80,5 @@ kernel void generate_camera_rays(uint first_sample, uint count, uint width, uint
   filter_store(path_beta, pool, i, &beta);
   for (int c = 0; c < STOKES_ROWS; ++c)
     for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, i)] = 0.0f;
-  ray_queue[i] = (int)i;
+  RAY_QUEUE_IN[queue_counts[QUEUE_RAY] - n + g] = i;
 }

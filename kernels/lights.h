@@ -10,9 +10,7 @@
 #include "shared/path_state.h"
 #include "spectrum_table.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
+#include "config.h"
 
 typedef struct {
   float3 wi;    /* unit direction from the shading point to the light */

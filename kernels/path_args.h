@@ -1,41 +1,49 @@
-/* The parameter lists every wavefront kernel shares, so kernels and the host agree on
- * one order (host/render/integrator.cpp sets them with set_pool_args / set_scene_args).
- * Buffer meanings: shared/path_state.h (pool) and shared/scene_layout.h (scene). */
+/* The one parameter list of every wavefront kernel, generated from the declarations of
+ * shared/path_state.h (the pool and its queues), shared/scene_layout.h (the scene) and
+ * shared/wavefront_params.h (the run's constants and the film), so that the kernels and
+ * the host (host/render/wavefront_args.h binds them, once) cannot disagree on an order.
+ *
+ *   kernel void k(WAVEFRONT_PARAMS)         declares them all
+ *   helper(..., WAVEFRONT_ARGS)             passes them all on to an inline helper
+ *
+ * A kernel reads what it needs and ignores the rest; per launch only the counter block
+ * (queue_counts) changes. */
 #ifndef STOKES_PATH_ARGS_H
 #define STOKES_PATH_ARGS_H
 
+#include "config.h"
 #include "shared/path_state.h"
 #include "shared/scene_layout.h"
+#include "shared/wavefront_params.h"
 
-#define PATH_POOL_PARAMS                                                                  \
-  uint pool, global float4 *ray_o, global float4 *ray_d, global float4 *hit,              \
-      global uint *path_pixel, global uint *path_sample, global uint *path_depth,         \
-      global uint *path_flags, global float *path_lambda, global float *path_beta,        \
-      global float *path_radiance, global float *path_prev_pdf, global float4 *path_row,   \
-      global float4 *path_frame
+#define STOKES_POOL_PARAM_(name, type, extent, state) , global type* name
+#define STOKES_POOL_ARG_(name, type, extent, state) , name
+#define STOKES_PARAM_(name, decl) , decl name
+#define STOKES_ARG_(name, decl) , name
 
-#define SCENE_PARAMS                                                                      \
-  global const float4 *positions, global const float4 *normals,                           \
-      global const uint4 *triangles, global const DeviceMaterial *materials,              \
-      global const float *spectra, global const DeviceLight *lights, uint light_count,    \
-      global const int *prim_light, int environment_light, float4 scene_sphere
+#define WAVEFRONT_PARAMS                                                        \
+  uint pool STOKES_POOL_FIELDS(STOKES_POOL_PARAM_) STOKES_SCENE_FIELDS(STOKES_PARAM_) \
+      STOKES_RUN_FIELDS(STOKES_PARAM_) STOKES_FILM_FIELDS(STOKES_PARAM_)
+#define WAVEFRONT_ARGS                                                          \
+  pool STOKES_POOL_FIELDS(STOKES_POOL_ARG_) STOKES_SCENE_FIELDS(STOKES_ARG_)    \
+      STOKES_RUN_FIELDS(STOKES_ARG_) STOKES_FILM_FIELDS(STOKES_ARG_)
 
-/* The fluorescent state's pool buffers (shared/path_state.h), after PATH_POOL_PARAMS. */
-#define FLUO_POOL_PARAMS                                                                  \
-  global float *fluo_lambda, global float *fluo_column, global float *fluo_radiance,      \
-      global float *crosstalk, global uint *fluo_material
-#define CROSSTALK(i, j, p) (((size_t)(i) * STOKES_NWL + (j)) * pool + (p))
+/* The current ray queue half and the one the shade kernels fill for the next bounce. */
+#define RAY_QUEUE_IN (ray_queues + (size_t)queue_counts[QUEUE_PARITY] * pool)
+#define RAY_QUEUE_OUT (ray_queues + (size_t)(1 - queue_counts[QUEUE_PARITY]) * pool)
+/* The shade kernel `id`'s queue (STOKES_SHADE_QUEUES). */
+#define SHADE_QUEUE(id) (shade_queues + (size_t)(id) * pool)
 
-/* Index of wavelength k of path i in the per-wavelength pool buffers. */
-#define LANE(k, i) ((size_t)(k) * pool + (i))
-
-/* Stokes components the film records: 1 (intensity, S0) or 4 (S0..S3, --stokes); the
- * polarised state carries that many Mueller rows. */
-#ifndef STOKES_ROWS
-#define STOKES_ROWS 1
-#endif
-/* Component c (row c) of wavelength k of path i: c = 0 is LANE(k, i). */
-#define COMP(c, k, i) (((size_t)(c) * STOKES_NWL + (k)) * pool + (i))
+/* Layouts of the pool's per-lane buffers (shared/path_state.h): path-major, a path's lanes
+ * contiguous (one vector load of STOKES_NWL floats, whatever order the queues visit the
+ * paths in). `pool` is unused but kept so that the indexing reads the same everywhere. */
+/* Index of wavelength k of path i in the PER_LANE buffers. */
+#define LANE(k, i) ((size_t)(i) * STOKES_NWL + (k))
+/* Component c (row c) of wavelength k of path i in the PER_COMPONENT buffers: c = 0 is
+ * LANE(k, i). */
+#define COMP(c, k, i) (((size_t)(i) * STOKES_ROWS + (c)) * STOKES_NWL + (k))
+/* Entry (i, j) of path p's crosstalk (PER_CROSSTALK). */
+#define CROSSTALK(i, j, p) (((size_t)(p) * STOKES_NWL + (i)) * STOKES_NWL + (j))
 
 /* The path's throughput as seen by the sensor's intensity: beta for plain paths, the
  * first component of the Mueller row for polarised ones. */
@@ -46,7 +54,13 @@
   (((flags) & PATH_FLAG_POLARISED) ? path_row[COMP(c, k, i)].x              \
                                    : ((c) == 0 ? path_beta[LANE(k, i)] : 0.0f))
 
-/* RNG dimensions: generate uses 0..7, bounce d uses 8 + 16 d .. 8 + 16 d + 15. */
-#define DIM_BOUNCE(depth, j) (8u + 16u * (depth) + (j))
+/* A path that ended this bounce: queued for accumulate, which frees its slot. */
+inline void path_finish(int path, global uint* path_flags, global int* finished_queue, global int* queue_counts) {
+  path_flags[path] &= ~PATH_FLAG_ALIVE;
+  finished_queue[atomic_inc(&queue_counts[QUEUE_FINISHED])] = path;
+}
+#define PATH_FINISH(path) path_finish((path), path_flags, finished_queue, queue_counts)
+/* A path that goes on: queued for extension in the next bounce. */
+#define PATH_CONTINUE(path) (RAY_QUEUE_OUT[atomic_inc(&queue_counts[QUEUE_NEXT])] = (path))
 
 #endif

@@ -6,6 +6,7 @@
  * the compiler keeps only that family's code in each kernel. */
 #include "path_args.h"
 #include "rng.h"
+#include "sample_dims.h"
 #include "sampling.h"
 #include "spectrum_table.h"
 #include "spectral.h"
@@ -13,15 +14,10 @@
 #include "bsdf.h"
 #include "vertex.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
 #define RR_START_DEPTH 3
 
-inline void shade_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed,
-                         uint max_depth, global int* queue_counts, global int* next_queue,
-                         global float4* shadow_o, global float4* shadow_d, global int* shadow_path,
-                         global float* shadow_contrib) {
+/* 1: the path goes on (queued for the next bounce); 0: it ended here. */
+inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const uint depth = path_depth[path];
   const uint flags = path_flags[path];
   const float4 o = ray_o[path], d4 = ray_d[path], h = hit[path];
@@ -41,7 +37,7 @@ inline void shade_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PAR
   if (flags & PATH_FLAG_SINGLE_WAVELENGTH)
     for (int k = 0; k < STOKES_NWL; ++k)
       if (beta.v[k] != 0.0f) single_lane = k;
-  if (single_lane < 0 && (flags & PATH_FLAG_SINGLE_WAVELENGTH)) return; /* nothing left */
+  if (single_lane < 0 && (flags & PATH_FLAG_SINGLE_WAVELENGTH)) return 0; /* nothing left */
 
   const uint key = rng_key(seed, path_pixel[path], path_sample[path]);
   const float alpha = m.roughness;
@@ -51,8 +47,8 @@ inline void shade_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PAR
   if (!delta_only && light_count > 0) {
     LightSample ls;
     if (light_sample(lights, light_count, spectra, positions, triangles, v.p, lambda,
-                     rng_uniform(key, DIM_BOUNCE(depth, 0)), rng_uniform(key, DIM_BOUNCE(depth, 1)),
-                     rng_uniform(key, DIM_BOUNCE(depth, 2)), &ls)) {
+                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_CHOICE)), rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_U)),
+                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_V)), &ls)) {
       const float3 wi = to_local(&v, ls.wi);
       const float gcos = dot(ls.wi, v.ng);
       float f[STOKES_NWL], pdf_lane[STOKES_NWL];
@@ -97,7 +93,7 @@ inline void shade_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PAR
 
   /* ---- BSDF sampling for the next ray ---- */
   BsdfSample bs;
-  const float u1 = rng_uniform(key, DIM_BOUNCE(depth, 3)), u2 = rng_uniform(key, DIM_BOUNCE(depth, 4));
+  const float u1 = rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_U)), u2 = rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_V));
   int ok;
   if (family == MATERIAL_DIFFUSE) {
     bs.wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), u1, u2);
@@ -110,22 +106,22 @@ inline void shade_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PAR
     ok = conductor_sample(wo, alpha, pa, pb, u1, u2, &bs);
   } else {
     ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2,
-                           rng_uniform(key, DIM_BOUNCE(depth, 5)), rng_uniform(key, DIM_BOUNCE(depth, 6)), &bs);
+                           rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_LOBE)), rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_LANE)), &bs);
   }
-  if (!ok) return;
+  if (!ok) return 0;
   const float3 wi_w = normalize(to_world(&v, bs.wi));
   const float gcos = dot(wi_w, v.ng);
   const int transmitted = bs.wi.z < 0.0f;
-  if ((gcos > 0.0f) == transmitted) return; /* the shading normal sent it through the wrong side */
+  if ((gcos > 0.0f) == transmitted) return 0; /* the shading normal sent it through the wrong side */
 
   SpectralFilter sampled; /* f·|cos θ|/pdf of the sampled direction */
   for (int k = 0; k < STOKES_NWL; ++k) sampled.v[k] = bs.weight[k];
   beta = filter_compose(&beta, &sampled);
   const float maxb = filter_max(&beta);
-  if (!(maxb > 0.0f)) return;
+  if (!(maxb > 0.0f)) return 0;
   if (depth + 1 >= RR_START_DEPTH) {
     const float q = fmin(0.95f, maxb);
-    if (rng_uniform(key, DIM_BOUNCE(depth, 7)) >= q) return;
+    if (rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)) >= q) return 0;
     filter_scale(&beta, 1.0f / q);
   }
   filter_store(path_beta, pool, path, &beta);
@@ -138,24 +134,18 @@ inline void shade_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PAR
   path_depth[path] = depth + 1;
   ray_o[path] = (float4)(offset_ray_origin(v.p, gcos > 0.0f ? v.ng : -v.ng), 0.0f);
   ray_d[path] = (float4)(wi_w, INFINITY);
-  next_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = path;
+  PATH_CONTINUE(path);
+  return 1;
 }
 
-#define SHADE_KERNEL(name, family)                                                               \
-  kernel void name(global const int* shade_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed,    \
-                   uint max_depth, global int* queue_counts, global int* next_queue,             \
-                   global float4* shadow_o, global float4* shadow_d, global int* shadow_path,   \
-                   global float* shadow_contrib) {                                               \
-    const int i = get_global_id(0);                                                              \
-    if (i >= queue_counts[QUEUE_SHADE + family]) return;                                        \
-    shade_vertex(family, shade_queue[i], pool, ray_o, ray_d, hit, path_pixel, path_sample,       \
-                 path_depth, path_flags, path_lambda, path_beta, path_radiance, path_prev_pdf,   \
-                 path_row, path_frame,                                                           \
-                 positions, normals, triangles, materials, spectra, lights, light_count,         \
-                 prim_light, environment_light, scene_sphere, seed, max_depth, queue_counts,     \
-                 next_queue, shadow_o, shadow_d, shadow_path, shadow_contrib);                   \
+#define SHADE_KERNEL(name, family, queue)                          \
+  kernel void name(WAVEFRONT_PARAMS) {                             \
+    const int i = get_global_id(0);                                \
+    if (i >= queue_counts[QUEUE_SHADE + queue]) return;            \
+    const int path = SHADE_QUEUE(queue)[i];                        \
+    if (!shade_vertex(family, path, WAVEFRONT_ARGS)) PATH_FINISH(path); \
   }
 
-SHADE_KERNEL(shade_diffuse, MATERIAL_DIFFUSE)
-SHADE_KERNEL(shade_conductor, MATERIAL_CONDUCTOR)
-SHADE_KERNEL(shade_dielectric, MATERIAL_DIELECTRIC)
+SHADE_KERNEL(shade_diffuse, MATERIAL_DIFFUSE, SHADE_DIFFUSE)
+SHADE_KERNEL(shade_conductor, MATERIAL_CONDUCTOR, SHADE_CONDUCTOR)
+SHADE_KERNEL(shade_dielectric, MATERIAL_DIELECTRIC, SHADE_DIELECTRIC)

@@ -22,6 +22,7 @@
  * crosstalks: C ← C · diag(a) · X / P_F (N³, and rare). */
 #include "path_args.h"
 #include "rng.h"
+#include "sample_dims.h"
 #include "sampling.h"
 #include "spectral.h"
 #include "spectrum_table.h"
@@ -31,23 +32,11 @@
 #include "fluorescent_state.h"
 #include "mueller.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
-#ifndef STOKES_POLARISATION
-#define STOKES_POLARISATION 0
-#endif
 #define RR_START_DEPTH 3
 #define LOBE_MIN 0.1f /* each lobe that can contribute is chosen at least this often */
 
-kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed,
-                              uint max_depth, global int* queue_counts, global int* next_queue,
-                              global float4* shadow_o, global float4* shadow_d, global int* shadow_path,
-                              global float* shadow_contrib, global const float* fluorescence_table,
-                              FLUO_POOL_PARAMS) {
-  const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_SHADE + SHADE_FLUORESCENT]) return;
-  const int path = shade_queue[q];
+/* 1: the path goes on (queued for the next bounce); 0: it ended here. */
+inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
   const uint depth = path_depth[path];
   const uint flags = path_flags[path];
   const float4 d4 = ray_d[path], h = hit[path];
@@ -77,7 +66,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
 
   /* the light-side batch and the crosstalk to the current lanes */
   float lx[STOKES_NWL], px[STOKES_NWL], X[STOKES_NWL][STOKES_NWL];
-  excitation_sample_batch(fluorescence_table, m, rng_uniform(key, DIM_BOUNCE(depth, 9)), lx, px);
+  excitation_sample_batch(fluorescence_table, m, rng_uniform(key, DIM_VERTEX(depth, DIM_FLUO_BATCH)), lx, px);
   crosstalk_matrix(fluorescence_table, m, lambda, lx, px, X);
 
   /* the choice of lobe, made first: it decides where this vertex's light sample goes */
@@ -87,7 +76,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
     fw += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_fluorescent, lambda[k]);
   }
   const float p_fluo = !(fw > 0.0f) ? 0.0f : !(ew > 0.0f) ? 1.0f : clamp(fw / (ew + fw), LOBE_MIN, 1.0f - LOBE_MIN);
-  const int fluorescent = rng_uniform(key, DIM_BOUNCE(depth, 8)) < p_fluo;
+  const int fluorescent = rng_uniform(key, DIM_VERTEX(depth, DIM_FLUO_LOBE)) < p_fluo;
   /* a second event: the crosstalk the path has, to the camera from the current lanes, is
    * read (or recomputed) one row at a time */
   float kold[STOKES_NWL], Crow[STOKES_NWL];
@@ -98,8 +87,8 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
 
   /* the continuation's direction, drawn first: whether the path goes on decides where this
    * vertex's light sample goes (a path that stops at its first event keeps its own lanes) */
-  const float3 wi_c = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), rng_uniform(key, DIM_BOUNCE(depth, 3)),
-                                               rng_uniform(key, DIM_BOUNCE(depth, 4)));
+  const float3 wi_c = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_U)),
+                                               rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_V)));
   const float3 wi_w = normalize(to_world(&v, wi_c));
   const float gcos_c = dot(wi_w, v.ng);
   const int continues = wi_c.z > 0.0f && gcos_c > 0.0f; /* not sent below the surface by the shading normal */
@@ -109,8 +98,8 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   if (light_count > 0) {
     LightSample ls;
     if (light_sample(lights, light_count, spectra, positions, triangles, v.p, lambda,
-                     rng_uniform(key, DIM_BOUNCE(depth, 0)), rng_uniform(key, DIM_BOUNCE(depth, 1)),
-                     rng_uniform(key, DIM_BOUNCE(depth, 2)), &ls)) {
+                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_CHOICE)), rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_U)),
+                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_V)), &ls)) {
       const float3 wi = to_local(&v, ls.wi);
       const float gcos = dot(ls.wi, v.ng);
       if (wi.z > 0.0f && gcos > 0.0f) {
@@ -148,7 +137,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   }
 
   /* ---- continuation: the lobe ---- */
-  if (!continues) return;
+  if (!continues) return 0;
   uint nflags = flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET);
 
   if (!fluorescent) {
@@ -159,11 +148,11 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
       for (int c = 0; c < STOKES_ROWS; ++c) a[c][k] *= r[k] * s;
       maxa = fmax(maxa, a[0][k]);
     }
-    if (!(maxa > 0.0f)) return;
+    if (!(maxa > 0.0f)) return 0;
     float rr = 1.0f;
     if (depth + 1 >= RR_START_DEPTH) {
       const float qk = fmin(0.95f, maxa);
-      if (rng_uniform(key, DIM_BOUNCE(depth, 7)) >= qk) return;
+      if (rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)) >= qk) return 0;
       rr = 1.0f / qk;
     }
 #if STOKES_POLARISATION
@@ -241,7 +230,7 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
     }
     if (!(maxb > 0.0f)) {
       path_flags[path] = nflags | PATH_FLAG_FLUORESCENT; /* nothing can reach the camera */
-      return;
+      return 0;
     }
     nflags = (nflags & ~(PATH_FLAG_POLARISED | PATH_FLAG_SINGLE_WAVELENGTH)) | PATH_FLAG_FLUORESCENT |
              PATH_FLAG_DEPOLARISED;
@@ -251,5 +240,13 @@ kernel void shade_fluorescent(global const int* shade_queue, PATH_POOL_PARAMS, S
   path_depth[path] = depth + 1;
   ray_o[path] = (float4)(offset_ray_origin(v.p, v.ng), 0.0f);
   ray_d[path] = (float4)(wi_w, INFINITY);
-  next_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = path;
+  PATH_CONTINUE(path);
+  return 1;
+}
+
+kernel void shade_fluorescent(WAVEFRONT_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_SHADE + SHADE_FLUORESCENT]) return;
+  const int path = SHADE_QUEUE(SHADE_FLUORESCENT)[q];
+  if (!shade_fluorescent_vertex(path, WAVEFRONT_ARGS)) PATH_FINISH(path);
 }

@@ -12,6 +12,7 @@
  * only its first column matters. */
 #include "path_args.h"
 #include "rng.h"
+#include "sample_dims.h"
 #include "sampling.h"
 #include "spectral.h"
 #include "spectrum_table.h"
@@ -22,12 +23,6 @@
 #include "fresnel_polarised.h"
 #include "sheets.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
-#ifndef STOKES_POLARISATION
-#define STOKES_POLARISATION 1
-#endif
 #define RR_START_DEPTH 3
 
 /* Rows of a path, starting it in the polarised state when it is not: a plain path's rows
@@ -59,9 +54,8 @@ inline void rows_store(int path, uint pool, global float4* path_row, float4 row[
 }
 
 #if STOKES_POLARISATION
-inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed,
-                             global int* queue_counts, global int* next_queue, global float4* shadow_o,
-                             global float4* shadow_d, global int* shadow_path, global float* shadow_contrib) {
+/* 1: the path goes on (queued for the next bounce); 0: it ended here. */
+inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const uint depth = path_depth[path];
   const uint flags = path_flags[path];
   const float4 d4 = ray_d[path], h = hit[path];
@@ -83,7 +77,7 @@ inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE
   if (flags & PATH_FLAG_SINGLE_WAVELENGTH)
     for (int k = 0; k < STOKES_NWL; ++k)
       if (row[0][k].x != 0.0f) single_lane = k;
-  if (single_lane < 0 && (flags & PATH_FLAG_SINGLE_WAVELENGTH)) return;
+  if (single_lane < 0 && (flags & PATH_FLAG_SINGLE_WAVELENGTH)) return 0;
 
   const uint key = rng_key(seed, path_pixel[path], path_sample[path]);
   const float alpha = m.roughness;
@@ -93,8 +87,8 @@ inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE
   if (!delta_only && light_count > 0) {
     LightSample ls;
     if (light_sample(lights, light_count, spectra, positions, triangles, v.p, lambda,
-                     rng_uniform(key, DIM_BOUNCE(depth, 0)), rng_uniform(key, DIM_BOUNCE(depth, 1)),
-                     rng_uniform(key, DIM_BOUNCE(depth, 2)), &ls)) {
+                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_CHOICE)), rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_U)),
+                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_V)), &ls)) {
       const float3 wi = to_local(&v, ls.wi);
       const float gcos = dot(ls.wi, v.ng);
       float scale[STOKES_NWL], pdf_lane[STOKES_NWL];
@@ -169,7 +163,7 @@ inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE
 
   /* ---- BSDF sampling: the direction as in the plain state, the weight as a matrix ---- */
   BsdfSample bs;
-  const float u1 = rng_uniform(key, DIM_BOUNCE(depth, 3)), u2 = rng_uniform(key, DIM_BOUNCE(depth, 4));
+  const float u1 = rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_U)), u2 = rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_V));
   int ok;
   if (family == MATERIAL_DIFFUSE) {
     bs.wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), u1, u2);
@@ -183,12 +177,12 @@ inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE
   } else if (family == MATERIAL_CONDUCTOR)
     ok = conductor_sample(wo, alpha, pa, pb, u1, u2, &bs);
   else
-    ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2, rng_uniform(key, DIM_BOUNCE(depth, 5)),
-                           rng_uniform(key, DIM_BOUNCE(depth, 6)), &bs);
-  if (!ok) return;
+    ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2, rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_LOBE)),
+                           rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_LANE)), &bs);
+  if (!ok) return 0;
   const float3 wi_w = normalize(to_world(&v, bs.wi));
   const float gcos = dot(wi_w, v.ng);
-  if ((gcos > 0.0f) == (bs.transmitted != 0)) return;
+  if ((gcos > 0.0f) == (bs.transmitted != 0)) return 0;
   const float3 wm_w = normalize(to_world(&v, bs.wm));
   const float dm = dot(wo, bs.wm);
   const float3 s = family == MATERIAL_DIFFUSE ? frame_any(wi_w) : frame_s(wm_w, wo_w);
@@ -211,10 +205,10 @@ inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE
     }
     maxr = fmax(maxr, row[0][k].x);
   }
-  if (!(maxr > 0.0f)) return;
+  if (!(maxr > 0.0f)) return 0;
   if (depth + 1 >= RR_START_DEPTH) {
     const float q = fmin(0.95f, maxr);
-    if (rng_uniform(key, DIM_BOUNCE(depth, 7)) >= q) return;
+    if (rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)) >= q) return 0;
     for (int c = 0; c < STOKES_ROWS; ++c)
       for (int k = 0; k < STOKES_NWL; ++k) row[c][k] /= q;
   }
@@ -228,22 +222,16 @@ inline void shade_pol_vertex(const int family, int path, PATH_POOL_PARAMS, SCENE
   path_depth[path] = depth + 1;
   ray_o[path] = (float4)(offset_ray_origin(v.p, gcos > 0.0f ? v.ng : -v.ng), 0.0f);
   ray_d[path] = (float4)(wi_w, INFINITY);
-  next_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = path;
+  PATH_CONTINUE(path);
+  return 1;
 }
 
-#define SHADE_POL_KERNEL(name, family, queue)                                                    \
-  kernel void name(global const int* shade_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed,    \
-                   uint max_depth, global int* queue_counts, global int* next_queue,             \
-                   global float4* shadow_o, global float4* shadow_d, global int* shadow_path,   \
-                   global float* shadow_contrib) {                                               \
-    const int i = get_global_id(0);                                                              \
-    if (i >= queue_counts[QUEUE_SHADE + queue]) return;                                         \
-    shade_pol_vertex(family, shade_queue[i], pool, ray_o, ray_d, hit, path_pixel, path_sample,   \
-                     path_depth, path_flags, path_lambda, path_beta, path_radiance,              \
-                     path_prev_pdf, path_row, path_frame, positions, normals, triangles,         \
-                     materials, spectra, lights, light_count, prim_light, environment_light,     \
-                     scene_sphere, seed, queue_counts, next_queue, shadow_o, shadow_d,           \
-                     shadow_path, shadow_contrib);                                               \
+#define SHADE_POL_KERNEL(name, family, queue)                          \
+  kernel void name(WAVEFRONT_PARAMS) {                                 \
+    const int i = get_global_id(0);                                    \
+    if (i >= queue_counts[QUEUE_SHADE + queue]) return;                \
+    const int path = SHADE_QUEUE(queue)[i];                            \
+    if (!shade_pol_vertex(family, path, WAVEFRONT_ARGS)) PATH_FINISH(path); \
   }
 
 SHADE_POL_KERNEL(shade_pol_conductor, MATERIAL_CONDUCTOR, SHADE_POL_CONDUCTOR)
@@ -253,12 +241,10 @@ SHADE_POL_KERNEL(shade_pol_diffuse, MATERIAL_DIFFUSE, SHADE_POL_DIFFUSE)
 
 /* Sheets: the ray goes straight on, its light filtered by the element. The element's
  * frame is its axis projected onto the sheet and then onto the plane ⊥ the ray. */
-kernel void shade_sheet(global const int* shade_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint seed, uint max_depth,
-                        global int* queue_counts, global int* next_queue, global float4* shadow_o,
-                        global float4* shadow_d, global int* shadow_path, global float* shadow_contrib) {
+kernel void shade_sheet(WAVEFRONT_PARAMS) {
   const int i = get_global_id(0);
   if (i >= queue_counts[QUEUE_SHADE + SHADE_SHEET]) return;
-  const int path = shade_queue[i];
+  const int path = SHADE_QUEUE(SHADE_SHEET)[i];
   const uint depth = path_depth[path];
   uint flags = path_flags[path];
   const float4 d4 = ray_d[path], h = hit[path];
@@ -301,9 +287,12 @@ kernel void shade_sheet(global const int* shade_queue, PATH_POOL_PARAMS, SCENE_P
       maxv = fmax(maxv, b);
     }
   }
-  if (!(maxv > 0.0f)) return;
+  if (!(maxv > 0.0f)) {
+    PATH_FINISH(path);
+    return;
+  }
   path_flags[path] = flags | PATH_FLAG_THROUGH_SHEET;
   path_depth[path] = depth + 1;
   ray_o[path] = (float4)(offset_ray_origin(p, dot(d, ng) > 0.0f ? ng : -ng), 0.0f);
-  next_queue[atomic_inc(&queue_counts[QUEUE_NEXT])] = path;
+  PATH_CONTINUE(path);
 }

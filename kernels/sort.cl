@@ -13,43 +13,19 @@
 #include "lights.h"
 #include "sampling.h"
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
-
-#ifndef STOKES_POLARISATION
-#define STOKES_POLARISATION 0
-#endif
-/* 1: a polarised path reaching a diffuse surface continues in the plain state (with one
- * Stokes row only); 0: it stays polarised (for measuring what the return saves) */
-#ifndef STOKES_DEPOLARISED_RETURN
-#define STOKES_DEPOLARISED_RETURN 1
-#endif
-#ifndef STOKES_FLUORESCENCE
-#define STOKES_FLUORESCENCE 0
-#endif
-/* 1: count the paths of each state (QUEUE_STATE counters), for benchmarks */
-#ifndef STOKES_STATE_STATS
-#define STOKES_STATE_STATS 0
-#endif
-
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
-inline void add_emission(int path, uint flags, PATH_POOL_PARAMS, global const float* spectra, int row, float w) {
+inline void add_emission(int path, uint flags, int row, float w, WAVEFRONT_PARAMS) {
   for (int k = 0; k < STOKES_NWL; ++k) {
     const float le = w * spectrum_eval(spectra, row, path_lambda[LANE(k, path)]);
     for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, k, path)] += SENSOR_FILTER_COMP(flags, c, k, path) * le;
   }
 }
 
-kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAMS, uint max_depth,
-                      global int* queue_counts, global int* shade_diffuse, global int* shade_conductor,
-                      global int* shade_dielectric, global int* shade_sheet, global int* shade_pol_conductor,
-                      global int* shade_pol_dielectric, global int* shade_pol_diffuse,
-                      global int* shade_fluorescent) {
+kernel void sort_hits(WAVEFRONT_PARAMS) {
   const int i = get_global_id(0);
   if (i >= queue_counts[QUEUE_RAY]) return;
-  const int path = ray_queue[i];
+  const int path = RAY_QUEUE_IN[i];
   const uint depth = path_depth[path];
   const uint flags = path_flags[path];
   const int unweighted = depth == 0 || (flags & (PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET));
@@ -65,11 +41,9 @@ kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAM
     if (environment_light >= 0) {
       const DeviceLight env = lights[environment_light];
       const float w = unweighted ? 1.0f : power_heuristic(path_prev_pdf[path], env.pmf * uniform_sphere_pdf());
-      add_emission(path, flags, pool, ray_o, ray_d, hit, path_pixel, path_sample, path_depth, path_flags,
-                   path_lambda, path_beta, path_radiance, path_prev_pdf, path_row, path_frame, spectra,
-                   env.spectrum, w);
+      add_emission(path, flags, env.spectrum, w, WAVEFRONT_ARGS);
     }
-    path_flags[path] = flags & ~PATH_FLAG_ALIVE;
+    PATH_FINISH(path);
     return;
   }
   const uint4 tri = triangles[prim];
@@ -83,13 +57,11 @@ kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAM
         const float lp = light_pdf_triangle(lights, prim_light, positions, triangles, prim, d, h.x);
         w = power_heuristic(path_prev_pdf[path], lp);
       }
-      add_emission(path, flags, pool, ray_o, ray_d, hit, path_pixel, path_sample, path_depth, path_flags,
-                   path_lambda, path_beta, path_radiance, path_prev_pdf, path_row, path_frame, spectra,
-                   m.emission, w);
+      add_emission(path, flags, m.emission, w, WAVEFRONT_ARGS);
     }
   }
   if (depth >= max_depth || m.type == MATERIAL_EMITTER) {
-    path_flags[path] = flags & ~PATH_FLAG_ALIVE;
+    PATH_FINISH(path);
     return;
   }
   int queue;
@@ -115,12 +87,5 @@ kernel void sort_hits(global const int* ray_queue, PATH_POOL_PARAMS, SCENE_PARAM
   } else {
     queue = m.type == MATERIAL_CONDUCTOR ? SHADE_CONDUCTOR : SHADE_DIELECTRIC;
   }
-  global int* q = queue == SHADE_DIFFUSE ? shade_diffuse
-                : queue == SHADE_CONDUCTOR ? shade_conductor
-                : queue == SHADE_DIELECTRIC ? shade_dielectric
-                : queue == SHADE_SHEET ? shade_sheet
-                : queue == SHADE_POL_CONDUCTOR ? shade_pol_conductor
-                : queue == SHADE_POL_DIELECTRIC ? shade_pol_dielectric
-                : queue == SHADE_POL_DIFFUSE ? shade_pol_diffuse : shade_fluorescent;
-  q[atomic_inc(&queue_counts[QUEUE_SHADE + queue])] = path;
+  SHADE_QUEUE(queue)[atomic_inc(&queue_counts[QUEUE_SHADE + queue])] = path;
 }

@@ -13,9 +13,7 @@
 #ifndef STOKES_SPECTRAL_H
 #define STOKES_SPECTRAL_H
 
-#ifndef STOKES_NWL
-#define STOKES_NWL 8
-#endif
+#include "config.h"
 
 typedef struct {
   float v[STOKES_NWL];
@@ -65,20 +63,21 @@ inline int light_is_black(const SpectralLight* l) {
   return 1;
 }
 
-/* Pool storage: entry k of path i at k * pool + i (shared/path_state.h). */
+/* Pool storage: entry k of path i at i * STOKES_NWL + k (LANE of path_args.h; `pool` is
+ * not needed for that layout but kept in the signatures). */
 inline SpectralFilter filter_load(global const float* buf, uint pool, int i) {
   SpectralFilter f;
-  for (int k = 0; k < STOKES_NWL; ++k) f.v[k] = buf[(size_t)k * pool + i];
+  for (int k = 0; k < STOKES_NWL; ++k) f.v[k] = buf[(size_t)i * STOKES_NWL + k];
   return f;
 }
 inline void filter_store(global float* buf, uint pool, int i, const SpectralFilter* f) {
-  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)k * pool + i] = f->v[k];
+  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)i * STOKES_NWL + k] = f->v[k];
 }
 inline void light_store(global float* buf, uint pool, int i, const SpectralLight* l) {
-  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)k * pool + i] = l->v[k];
+  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)i * STOKES_NWL + k] = l->v[k];
 }
 inline void light_accumulate(global float* buf, uint pool, int i, const SpectralLight* l) {
-  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)k * pool + i] += l->v[k];
+  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)i * STOKES_NWL + k] += l->v[k];
 }
 
 #endif

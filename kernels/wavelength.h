@@ -1,6 +1,6 @@
 /* Spectral sampling: wavelengths in nm over [STOKES_LAMBDA_MIN, STOKES_LAMBDA_MAX]
- * (default the visible range [360, 830]; override with -D, e.g. -DSTOKES_LAMBDA_MIN=300 for
- * fluorescence work that needs the near UV), importance-sampled from the density pbrt-v4
+ * (kernel options; the host's default is the visible range [360, 830] of
+ * shared/kernel_options.h), importance-sampled from the density pbrt-v4
  * uses for visible wavelengths (it follows the shape of the CIE Y curve and the sum of the
  * colour matching functions, with long tails).
  *
@@ -25,30 +25,20 @@
  *   VisibleWavelengthsPDF).
  *
  * Cost: OpenCL compilers do not fold builtin calls on constants, so T(a) and T(b) come
- * from the host as literals (-D STOKES_WL_TA / STOKES_WL_TB, see host/render/wavefront.cpp);
- * without them they are computed from the range macros. The pdf of a sampled wavelength
+ * from the host as literals (the kernel options STOKES_WL_TA / STOKES_WL_TB, computed in
+ * host/device/kernel_config.cpp from the same range). The pdf of a sampled wavelength
  * needs no transcendental at all: sech² = 1 − tanh² = 1 − x², x the atanh argument; the
  * pdf of a given wavelength costs one exp (sech²(y) = 4e/(1 + e)², e = exp(−2|y|)). */
 #ifndef STOKES_WAVELENGTH_H
 #define STOKES_WAVELENGTH_H
 
-#ifndef STOKES_LAMBDA_MIN
-#define STOKES_LAMBDA_MIN 360.0f
-#endif
-#ifndef STOKES_LAMBDA_MAX
-#define STOKES_LAMBDA_MAX 830.0f
-#endif
+#include "config.h"
 
-#define STOKES_WL_B 0.0072f /* 1/nm */
-#define STOKES_WL_C 538.0f  /* nm */
+#define STOKES_WL_B ((float)STOKES_WL_B_PER_NM) /* 1/nm (shared/kernel_options.h) */
+#define STOKES_WL_C ((float)STOKES_WL_C_NM)     /* nm */
 
-/* T(a), T(b) of the derivation above. */
-#ifndef STOKES_WL_TA
-#define STOKES_WL_TA tanh(STOKES_WL_B * ((float)(STOKES_LAMBDA_MIN) - STOKES_WL_C))
-#endif
-#ifndef STOKES_WL_TB
-#define STOKES_WL_TB tanh(STOKES_WL_B * ((float)(STOKES_LAMBDA_MAX) - STOKES_WL_C))
-#endif
+/* T(a), T(b) of the derivation above: the kernel options STOKES_WL_TA / STOKES_WL_TB,
+ * computed by the host from the same range and constants (shared/kernel_options.h). */
 
 /* Density per nm; zero outside [STOKES_LAMBDA_MIN, STOKES_LAMBDA_MAX] (and for NaN). */
 inline float wavelength_pdf(float lambda) {
@@ -59,6 +49,9 @@ inline float wavelength_pdf(float lambda) {
 
 /* P(λ): 0 below the range, 1 above it. */
 inline float wavelength_cdf(float lambda) {
+  /* exact at the ends (T(a), T(b) are the host's literals, tanh here is the device's) */
+  if (!(lambda > (float)(STOKES_LAMBDA_MIN))) return 0.0f;
+  if (!(lambda < (float)(STOKES_LAMBDA_MAX))) return 1.0f;
   const float l = clamp(lambda, (float)(STOKES_LAMBDA_MIN), (float)(STOKES_LAMBDA_MAX));
   const float p = (tanh(STOKES_WL_B * (l - STOKES_WL_C)) - STOKES_WL_TA) / (STOKES_WL_TB - STOKES_WL_TA);
   return clamp(p, 0.0f, 1.0f);

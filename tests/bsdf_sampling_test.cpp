@@ -60,9 +60,7 @@ const double kSignificance = test::sidak_level(0.01, kChiSquareTests);
 
 const BuiltProgram& program() {
   static BuiltProgram p = [] {
-    ProgramOptions po;
-    po.defines["STOKES_NWL"] = std::to_string(kNwl);
-    return build_program(test_device(), test::test_kernel_path("bsdf_sampling_tests.cl"), po);
+    return build_program(test_device(), test::test_kernel_path("bsdf_sampling_tests.cl"), test::kernel_test_options(kNwl));
   }();
   return p;
 }

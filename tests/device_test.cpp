@@ -11,7 +11,7 @@
 #include "device/program.h"
 #include "kernels/shared/path_state.h"
 #include "render/path_pool.h"
-#include "render/wavefront.h"
+#include "render/traversal_stages.h"
 #include "support/device_fixture.h"
 #include "support/run_command.h"
 
@@ -130,21 +130,22 @@ TEST(GenerateStage, CameraRaysCoverTheFieldOfViewWithAWavelengthBatchEach) {
   Scene scene;  // no geometry needed
   Bvh bvh = build_bvh(scene.positions, scene.triangles);
   SceneBuffers sb = upload_scene(dev, scene, bvh);
-  TraversalStages st(dev, sb, StageOptions{});
   const int w = 64, h = 32;
   PathPool pool(dev, w * h * 2, 8);
+  TraversalStages st(dev, sb, pool);
   Camera cam;
   cam.yfov = 1.0f;
-  st.generate(pool, cam, w, h, 0, w * h * 2, 5);
+  // sample 1 of every pixel into slots 0 .. w·h−1 (in slot order, from pixel 0 on)
+  st.generate(cam, w, h, 0, w * h, 1, 5);
   st.sync();
-  auto d = dev.download<cl_float4>(pool.ray_d, w * h * 2, "dirs");
-  auto px = dev.download<cl_uint>(pool.pixel, w * h * 2, "pixels");
-  auto smp = dev.download<cl_uint>(pool.sample, w * h * 2, "samples");
-  auto lam = dev.download<cl_float>(pool.lambda, pool.size * 8, "lambda");
+  auto d = dev.download<cl_float4>(pool.ray_d, w * h, "dirs");
+  auto px = dev.download<cl_uint>(pool.path_pixel, w * h, "pixels");
+  auto smp = dev.download<cl_uint>(pool.path_sample, w * h, "samples");
+  auto lam = dev.download<cl_float>(pool.path_lambda, pool.size * 8, "lambda");
   const float tx = std::tan(0.5f) * (float)w / h, ty = std::tan(0.5f);
-  for (int i = 0; i < w * h * 2; ++i) {
-    EXPECT_EQ(px[i], (cl_uint)(i % (w * h)));
-    EXPECT_EQ(smp[i], (cl_uint)(i / (w * h)));
+  for (int i = 0; i < w * h; ++i) {
+    EXPECT_EQ(px[i], (cl_uint)i);
+    EXPECT_EQ(smp[i], 1u);
     const float len = std::sqrt(d[i].s[0] * d[i].s[0] + d[i].s[1] * d[i].s[1] + d[i].s[2] * d[i].s[2]);
     ASSERT_NEAR(len, 1.0f, 1e-5f);
     ASSERT_LT(d[i].s[2], 0.0f);  // looks down -Z
@@ -159,10 +160,10 @@ TEST(GenerateStage, CameraRaysCoverTheFieldOfViewWithAWavelengthBatchEach) {
     // a batch of increasing wavelengths inside the sensor range (their strata are
     // tested with the wavelength sampler itself, in sampling_test)
     for (int k = 0; k < 8; ++k) {
-      const float l = lam[k * pool.size + i];
+      const float l = lam[i * 8 + k];  // path-major lanes (kernels/path_args.h, LANE)
       ASSERT_GE(l, 360.0f);
       ASSERT_LE(l, 830.0f);
-      if (k > 0) ASSERT_GT(l, lam[(k - 1) * pool.size + i]);
+      if (k > 0) ASSERT_GT(l, lam[i * 8 + k - 1]);
     }
   }
 }

@@ -74,9 +74,7 @@ void fresnel(double cos_i, double n, double* Rs, double* Rp) {
 FilmImage render(const Scene& s, RenderSettings rs, int passes, bool fluorescence = true) {
   rs.fluorescence = fluorescence;
   ComputeDevice& dev = test_device();
-  Bvh bvh = build_bvh(s.positions, s.triangles);
-  SceneBuffers sb = upload_scene(dev, s, bvh);
-  PathTracer pt(dev, s, sb, rs);
+  Renderer pt(dev, s, rs);
   for (int p = 0; p < passes; ++p) pt.render_pass();
   return pt.film();
 }

@@ -375,9 +375,7 @@ TEST(Fluorescence, ReemittedLightIsUnpolarisedWhileAFresnelReflectionKeepsItsPol
   RenderSettings rs = settings(16, 4);
   rs.stokes = true;
   ComputeDevice& dev = test_device();
-  Bvh bvh = build_bvh(s.positions, s.triangles);
-  SceneBuffers sb = upload_scene(dev, s, bvh);
-  PathTracer pt(dev, s, sb, rs);
+  Renderer pt(dev, s, rs);
   ASSERT_TRUE(pt.polarised());
   ASSERT_TRUE(pt.fluorescent());
   for (int p = 0; p < 8; ++p) pt.render_pass();

@@ -160,7 +160,7 @@ double wrap_pi(double a) {  // into (−π, π]
 // ================================================================ device plumbing
 
 const BuiltProgram& program() {
-  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("mueller_tests.cl"));
+  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("mueller_tests.cl"), test::kernel_test_options());
   return p;
 }
 

@@ -39,7 +39,7 @@ const double kSignificance = 1.0 - std::pow(1.0 - 0.01, 1.0 / kChiSquareTests);
 // ---------------------------------------------------------------- device plumbing
 
 const BuiltProgram& program() {
-  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("sampling_tests.cl"));
+  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("sampling_tests.cl"), test::kernel_test_options());
   return p;
 }
 
@@ -469,12 +469,13 @@ TEST(WavelengthSampling, StratifiedBatchIsInItsStrataAndUnbiased) {
   }
 }
 
-// The range follows -DSTOKES_LAMBDA_MIN/MAX (the fluorescence work extends it to 300 nm).
-TEST(WavelengthSampling, RangeFollowsTheDefines) {
-  ProgramOptions po;
-  po.defines["STOKES_LAMBDA_MIN"] = "300.0f";
-  po.defines["STOKES_LAMBDA_MAX"] = "780";  // a plain integer works too
-  const BuiltProgram prog = build_program(test_device(), test::test_kernel_path("sampling_tests.cl"), po);
+// The range follows the kernel options STOKES_LAMBDA_MIN/MAX, and the density's constants
+// (STOKES_WL_TA/TB) the host derives from the same range.
+TEST(WavelengthSampling, RangeFollowsTheKernelOptions) {
+  KernelConfig c;
+  c.lambda_min = 300.0;
+  c.lambda_max = 780.0;
+  const BuiltProgram prog = build_program(test_device(), test::test_kernel_path("sampling_tests.cl"), c.program_options());
   expect_wavelength_pdf_normalised(prog, 300.0, 780.0);
   WavelengthPoints p = wavelength_eval(prog, {299.9f, 300.0f, 780.0f, 780.1f}, {0.0f, 0.5f, 1.0f, 0.999999f});
   EXPECT_EQ(p.pdf[0], 0.0f);

@@ -25,11 +25,8 @@ Material sheet(MaterialType type, double deg) {
 
 // Mean Y of S0..S3 over the image.
 std::array<double, 4> mean_stokes(const Scene& s, RenderSettings rs, int passes, std::vector<float>* per_pixel = nullptr) {
-  ComputeDevice& dev = test_device();
-  Bvh bvh = build_bvh(s.positions, s.triangles);
-  SceneBuffers sb = upload_scene(dev, s, bvh);
   rs.stokes = true;
-  PathTracer pt(dev, s, sb, rs);
+  Renderer pt(test_device(), s, rs);
   for (int p = 0; p < passes; ++p) pt.render_pass();
   const std::vector<float> xyz = pt.stokes_xyz();
   if (per_pixel) *per_pixel = xyz;

@@ -12,7 +12,7 @@
 #include "kernels/shared/path_state.h"
 #include "render/path_pool.h"
 #include "render/scene_buffers.h"
-#include "render/wavefront.h"
+#include "render/traversal_stages.h"
 #include "support/device_fixture.h"
 
 namespace stokes {
@@ -150,20 +150,18 @@ class Traversal : public ::testing::Test {
     SceneBuffers sb = upload_scene(dev, scene, bvh);
     StageOptions so;
     so.local_size = local_size;
-    TraversalStages stages(dev, sb, so);
     const size_t n = rays.o.size();
     PathPool pool(dev, n, 8);
+    TraversalStages stages(dev, sb, pool, so);
     dev.write(pool.ray_o, rays.o.data(), n * sizeof(cl_float4), "rays");
     dev.write(pool.ray_d, rays.d.data(), n * sizeof(cl_float4), "rays");
     dev.write(pool.shadow_o, rays.o.data(), n * sizeof(cl_float4), "rays");
     dev.write(pool.shadow_d, rays.d.data(), n * sizeof(cl_float4), "rays");
     std::vector<cl_int> queue(n);
     for (size_t i = 0; i < n; ++i) queue[i] = (cl_int)(n - 1 - i);  // a permuted queue
-    dev.write(pool.ray_queue, queue.data(), n * sizeof(cl_int), "queue");
-    cl_int counts[QUEUE_COUNT] = {(cl_int)n, (cl_int)n};
-    dev.write(pool.queue_counts, counts, sizeof counts, "counts");
-    stages.extend(pool, n);
-    stages.connect(pool, n);
+    dev.write(pool.ray_queues, queue.data(), n * sizeof(cl_int), "queue");
+    stages.extend(n);
+    stages.connect(n);
     stages.sync();
     Result r;
     r.traversal = dev.download<cl_float4>(pool.hit, n, "hits");
@@ -182,7 +180,7 @@ class Traversal : public ::testing::Test {
       k->setArg(3, sb.bvh_packs);
       k->setArg(4, packs);
       k->setArg(5, k == &closest ? hits : vis);
-      dev.queue().enqueueNDRangeKernel(*k, cl::NullRange, stages.global_range(n), cl::NullRange);
+      stages.launcher().launch(*k, "brute force", n, stages.launcher().local_size());
     }
     dev.finish();
     r.brute = dev.download<cl_float4>(hits, n, "brute hits");
@@ -332,19 +330,19 @@ TEST(BvhBuild, OneMillionTrianglesBuildAndTraverse) {
   EXPECT_LT(bytes, size_t(512) << 20);
   ComputeDevice& dev = test::test_device();
   SceneBuffers sb = upload_scene(dev, s, bvh);
-  TraversalStages stages(dev, sb, StageOptions{});
   Rays rays = random_rays(4096, 13, false);
   for (auto& o : rays.o)
     for (int k = 0; k < 3; ++k) o.s[k] *= 0.6f;  // start inside the soup's cube
   PathPool pool(dev, rays.o.size(), 4);
+  StageOptions so;
+  so.wavelengths = 4;
+  TraversalStages stages(dev, sb, pool, so);
   dev.write(pool.ray_o, rays.o.data(), rays.o.size() * sizeof(cl_float4), "rays");
   dev.write(pool.ray_d, rays.d.data(), rays.d.size() * sizeof(cl_float4), "rays");
   std::vector<cl_int> queue(rays.o.size());
   for (size_t i = 0; i < queue.size(); ++i) queue[i] = (cl_int)i;
-  dev.write(pool.ray_queue, queue.data(), queue.size() * sizeof(cl_int), "queue");
-  cl_int counts[QUEUE_COUNT] = {(cl_int)queue.size()};
-  dev.write(pool.queue_counts, counts, sizeof counts, "counts");
-  stages.extend(pool, queue.size());
+  dev.write(pool.ray_queues, queue.data(), queue.size() * sizeof(cl_int), "queue");
+  stages.extend(queue.size());
   stages.sync();
   auto hits = dev.download<cl_float4>(pool.hit, queue.size(), "hits");
   int hit = 0;

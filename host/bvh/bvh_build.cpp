@@ -347,7 +347,7 @@ Bvh build_bvh(const std::vector<glm::vec3>& positions, const std::vector<Triangl
   writer.write_root();
   bvh.stats.pack_fill = bvh.stats.packs ? (double)writer.used_lanes_ / (bvh.stats.packs * BVH_PACK_WIDTH) : 0.0;
   // closest hit: each level pushes at most 8 entries and pops one
-  bvh.stats.stack_size = std::max(BVH_STACK_SIZE, (BVH_WIDTH - 1) * bvh.stats.wide_depth + 2);
+  bvh.stats.stack_size = std::max(BVH_MIN_STACK_SIZE, (BVH_WIDTH - 1) * bvh.stats.wide_depth + 2);
   bvh.stats.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return bvh;
 }

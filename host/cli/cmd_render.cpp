@@ -6,7 +6,6 @@
 #include <filesystem>
 
 #include "common/version.h"
-#include "bvh/bvh.h"
 #include "cli/args.h"
 #include "cli/camera_filters.h"
 #include "cli/commands.h"
@@ -14,7 +13,7 @@
 #include "common/error.h"
 #include "film/film.h"
 #include "film/polarisation_views.h"
-#include "render/integrator.h"
+#include "render/renderer.h"
 #include "scene/gltf_loader.h"
 
 namespace stokes::cli {
@@ -115,29 +114,27 @@ int cmd_render(const std::vector<std::string>& argv) {
 
   const DeviceInfo info = select_device(args.string_or("--device", ""));
   ComputeDevice device(info);
-  const Bvh bvh = build_bvh(scene.positions, scene.triangles);
-  if (bvh.stats.degenerate_dropped)
-    std::fprintf(stderr, "stokes: note: %zu degenerate triangles dropped\n", bvh.stats.degenerate_dropped);
-  const SceneBuffers buffers = upload_scene(device, scene, bvh);
-  for (const auto& w : buffers.tables.warnings) std::fprintf(stderr, "stokes: warning: %s\n", w.c_str());
-  if (buffers.tables.lights.empty())
+  Renderer renderer(device, scene, rs);
+  if (renderer.bvh_stats().degenerate_dropped)
+    std::fprintf(stderr, "stokes: note: %zu degenerate triangles dropped\n", renderer.bvh_stats().degenerate_dropped);
+  for (const auto& w : renderer.warnings()) std::fprintf(stderr, "stokes: warning: %s\n", w.c_str());
+  if (renderer.scene_buffers().tables.lights.empty())
     std::fprintf(stderr, "stokes: warning: %s has no lights: the image will be black\n", scene_path.c_str());
-  PathTracer tracer(device, scene, buffers, rs);
 
   g_interrupted = false;
   auto previous = std::signal(SIGINT, on_sigint);
   Progress progress((uint64_t)spp, (uint64_t)rs.width * rs.height, quiet);
   const auto t_render = std::chrono::steady_clock::now();
   for (long s = 0; s < spp && !g_interrupted; ++s) {
-    tracer.render_pass();
-    progress.update(tracer.samples_per_pixel());
+    renderer.render_pass();
+    progress.update(renderer.samples_per_pixel());
   }
   progress.finish();
   std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
   const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_render).count();
 
   ExrLayers layers;
-  FilmImage film = tracer.film(&layers);
+  FilmImage film = renderer.film(&layers);
   film.samples_requested = (uint64_t)spp;
   film.metadata["stokes:scene"] = scene_path.filename().string();
   film.metadata["stokes:device"] = info.name;
@@ -146,28 +143,28 @@ int cmd_render(const std::vector<std::string>& argv) {
   film.metadata["stokes:maxDepth"] = std::to_string(rs.max_depth);
   film.metadata["stokes:seed"] = std::to_string(rs.seed);
   film.metadata["stokes:pixelFilter"] = "box";
-  film.metadata["stokes:polarization"] = tracer.polarised() ? "on" : (rs.polarisation ? "on (nothing polarises)" : "off");
+  film.metadata["stokes:polarization"] = renderer.polarised() ? "on" : (rs.polarisation ? "on (nothing polarises)" : "off");
   film.metadata["stokes:fluorescence"] =
-      tracer.fluorescent() ? "on" : (rs.fluorescence ? "on (nothing fluoresces)" : "off");
+      renderer.fluorescent() ? "on" : (rs.fluorescence ? "on (nothing fluoresces)" : "off");
   // the EXR and its previews are one result: if a preview fails, the EXR goes too
   write_exr(out, film, layers);
   const fs::path png = preview_path_for(out);
   try {
     write_png_preview(png, film, exposure);
-    if (polvis) write_polarisation_views(out, rs.width, rs.height, tracer.stokes_xyz());
+    if (polvis) write_polarisation_views(out, rs.width, rs.height, renderer.stokes_xyz());
   } catch (...) {
     std::error_code ec;
     fs::remove(out, ec);
     throw;
   }
 
-  const RenderCounters& c = tracer.counters();
+  const RenderCounters& c = renderer.counters();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (g_interrupted)
     std::fprintf(stderr, "stokes: interrupted after %u of %ld samples per pixel; wrote what was done\n",
-                 tracer.samples_per_pixel(), spp);
+                 renderer.samples_per_pixel(), spp);
   std::printf("%s: %dx%d, %u spp, %.2f s rendering (%.2f s total), %.2f Msamples/s, %.2f Mrays/s -> %s, %s\n",
-              scene_path.filename().c_str(), rs.width, rs.height, tracer.samples_per_pixel(), render_s, total_s,
+              scene_path.filename().c_str(), rs.width, rs.height, renderer.samples_per_pixel(), render_s, total_s,
               render_s > 0 ? c.samples / render_s * 1e-6 : 0.0, render_s > 0 ? c.rays() / render_s * 1e-6 : 0.0,
               out.c_str(), png.c_str());
   return g_interrupted ? 130 : 0;

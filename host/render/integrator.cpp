@@ -1,267 +1,203 @@
 #include "render/integrator.h"
 
 #include <algorithm>
+#include <numeric>
 
 #include "common/error.h"
-#include "kernels/shared/scene_layout.h"
-#include "spectra/colour.h"
 
 namespace stokes {
 
 namespace {
-// The pool holds one path per pixel of a run, at most max_pool, and at most what fits in a
-// quarter of the device's memory (the fluorescent state's crosstalk matrices take N² floats
-// per path); never below 4096 paths (an allocation failure then names the buffer).
-size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, bool polarised, bool fluorescent) {
+
+// The shade kernels of STOKES_SHADE_QUEUES (kernels/shared/path_state.h) as data.
+enum class BuiltWhen { ALWAYS, PLAIN_FRESNEL, SHEETS, POLARISED, POLARISED_DIFFUSE, FLUORESCENT };
+struct ShadeKernel {
+  int queue;
+  const char* kernel;
+  const char* file;
+  BuiltWhen when;
+};
+const ShadeKernel kShadeKernels[] = {
+#define STOKES_SHADE_KERNEL_(id, kernel, file, when) {id, #kernel, file, BuiltWhen::when},
+    STOKES_SHADE_QUEUES(STOKES_SHADE_KERNEL_)
+#undef STOKES_SHADE_KERNEL_
+};
+
+bool needed(BuiltWhen w, const KernelConfig& c, const SceneTables& t) {
+  switch (w) {
+    case BuiltWhen::ALWAYS: return true;
+    case BuiltWhen::PLAIN_FRESNEL: return !c.polarisation;
+    case BuiltWhen::SHEETS: return t.has_sheets;
+    case BuiltWhen::POLARISED: return c.polarisation;
+    case BuiltWhen::POLARISED_DIFFUSE: return c.polarisation && (c.rows == 4 || !c.depolarised_return);
+    case BuiltWhen::FLUORESCENT: return c.fluorescence;
+  }
+  return false;
+}
+
+// Kernels with N × N private arrays (the fluorescent state's crosstalk) get small groups:
+// PoCL runs a whole group's private arrays on one stack.
+constexpr size_t kFluorescentMaxLocal = 32;
+
+// The pool holds at most max_pool paths (by default 2^18: enough to keep any device busy,
+// small enough that regeneration keeps it full over a pass), at most one per pixel, and
+// at most what fits in a quarter of the device's memory; never below 4096 paths (an
+// allocation failure then names the buffer).
+size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, const KernelConfig& c) {
   if (s.width <= 0 || s.height <= 0) throw UsageError("the image size must be positive");
-  size_t pool = std::min((size_t)s.width * s.height, std::max<size_t>(s.max_pool, 1));
-  const size_t per_path = PathPool::bytes_per_path(s.wavelengths, polarised, s.stokes ? 4 : 1, fluorescent);
+  const size_t max_pool = s.max_pool ? s.max_pool : (size_t(1) << 18);
+  size_t pool = std::min((size_t)s.width * s.height, max_pool);
+  const size_t per_path = PathPool::bytes_per_path(c.wavelengths, c.polarisation, c.rows, c.fluorescence);
   const uint64_t mem = device.info().global_memory;
   if (mem > 0) pool = std::min(pool, std::max<size_t>(4096, (size_t)(mem / 4 / per_path)));
-  return pool;
+  return std::max<size_t>(pool, 1);
 }
-StageOptions stage_options(const RenderSettings& s, bool polarised, bool fluorescent) {
-  StageOptions o;
-  o.wavelengths = s.wavelengths;
-  o.local_size = s.local_size;
-  o.polarisation = polarised;
-  o.rows = s.stokes ? 4 : 1;
-  o.depolarised_return = s.depolarised_return;
-  o.fluorescence = fluorescent;
-  o.state_stats = s.state_stats;
-  return o;
-}
+
 }  // namespace
 
-PathTracer::PathTracer(ComputeDevice& device, const Scene& scene, const SceneBuffers& buffers,
-                       const RenderSettings& settings)
-    : polarised_(settings.polarisation && buffers.tables.has_polarising),
-      fluorescent_(settings.fluorescence && buffers.tables.has_fluorescent),
-      rows_(settings.stokes ? 4 : 1),
-      device_(device),
-      scene_(scene),
-      buffers_(buffers),
-      settings_(settings),
-      stages_(device, buffers, stage_options(settings, polarised_, fluorescent_)),
-      pool_(device, pool_size_for(settings, device, polarised_, fluorescent_), settings.wavelengths, polarised_,
-            rows_, fluorescent_) {
-  const ProgramOptions& po = stages_.program_options();
-  sort_prog_ = build_program(device, "sort.cl", po);
-  shade_prog_ = build_program(device, "shade.cl", po);
-  accumulate_prog_ = build_program(device, "accumulate.cl", po);
-  BuiltProgram connect_prog = build_program(device, "connect.cl", po);
-  build_ms_ = stages_.build_ms() + sort_prog_.build_ms + shade_prog_.build_ms + accumulate_prog_.build_ms +
-              connect_prog.build_ms;
-  sort_ = make_kernel(sort_prog_, "sort_hits");
-  shade_[SHADE_DIFFUSE] = make_kernel(shade_prog_, "shade_diffuse");
-  shade_[SHADE_CONDUCTOR] = make_kernel(shade_prog_, "shade_conductor");
-  shade_[SHADE_DIELECTRIC] = make_kernel(shade_prog_, "shade_dielectric");
-  // The matrix kernels (and the sheet kernel) only for scenes that have what they shade:
-  // a scene without polarising parts never builds them.
-  const SceneTables& t = buffers.tables;
-  shade_used_[SHADE_DIFFUSE] = shade_used_[SHADE_CONDUCTOR] = shade_used_[SHADE_DIELECTRIC] = true;
-  if (polarised_ || t.has_sheets) {
-    shade_pol_prog_ = build_program(device, "shade_polarised.cl", po);
-    build_ms_ += shade_pol_prog_.build_ms;
-    shade_[SHADE_SHEET] = make_kernel(shade_pol_prog_, "shade_sheet");
-    shade_used_[SHADE_SHEET] = t.has_sheets;
-    if (polarised_) {
-      shade_[SHADE_POL_CONDUCTOR] = make_kernel(shade_pol_prog_, "shade_pol_conductor");
-      shade_[SHADE_POL_DIELECTRIC] = make_kernel(shade_pol_prog_, "shade_pol_dielectric");
-      shade_used_[SHADE_POL_CONDUCTOR] = shade_used_[SHADE_POL_DIELECTRIC] = true;
-      if (rows_ == 4 || !settings.depolarised_return) {
-        shade_[SHADE_POL_DIFFUSE] = make_kernel(shade_pol_prog_, "shade_pol_diffuse");
-        shade_used_[SHADE_POL_DIFFUSE] = true;
-      }
-      shade_used_[SHADE_CONDUCTOR] = shade_used_[SHADE_DIELECTRIC] = false;
-    }
-  }
-  // the fluorescent state's kernel only for scenes with fluorescent materials
-  if (fluorescent_) {
-    shade_fluo_prog_ = build_program(device, "shade_fluorescent.cl", po);
-    build_ms_ += shade_fluo_prog_.build_ms;
-    shade_[SHADE_FLUORESCENT] = make_kernel(shade_fluo_prog_, "shade_fluorescent");
-    shade_used_[SHADE_FLUORESCENT] = true;
-  }
-  connect_ = make_kernel(connect_prog, "connect_shadow_rays");
-  accumulate_ = make_kernel(accumulate_prog_, "accumulate_film");
-  if (fluorescent_) accumulate_fluo_ = make_kernel(accumulate_prog_, "accumulate_fluorescent");
+KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scene) {
+  KernelConfig c;
+  c.wavelengths = s.wavelengths;
+  c.rows = s.stokes ? 4 : 1;
+  c.polarisation = s.polarisation && scene.tables.has_polarising;
+  c.fluorescence = s.fluorescence && scene.tables.has_fluorescent;
+  c.depolarised_return = s.depolarised_return;
+  c.state_stats = s.state_stats;
+  c.bvh_stack_size = scene.stack_size;
+  c.validate();
+  return c;
+}
 
-  const size_t npix = (size_t)settings.width * settings.height;
-  const int nb = settings.bands.count();
-  film_bands_ = device.buffer(npix * rows_ * nb * sizeof(float), "the film's spectral bands");
-  film_xyz_ = device.buffer(npix * rows_ * 3 * sizeof(float), "the film's XYZ");
-  const float zero = 0.0f;
-  device.queue().enqueueFillBuffer(film_bands_, zero, 0, npix * rows_ * nb * sizeof(float));
-  device.queue().enqueueFillBuffer(film_xyz_, zero, 0, npix * rows_ * 3 * sizeof(float));
+PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const Camera& camera,
+                       const RenderSettings& settings, DeviceFilm& film)
+    : device_(device),
+      settings_(settings),
+      config_(kernel_config_for(settings, scene)),
+      pool_(device, pool_size_for(settings, device, config_), config_.wavelengths, config_.polarisation, config_.rows,
+            config_.fluorescence),
+      film_(film),
+      programs_(device, config_.program_options()),
+      launcher_(device, settings.local_size),
+      control_(QUEUE_COUNT, 0),
+      counts_(QUEUE_COUNT, 0) {
+  if (film.width() != settings.width || film.height() != settings.height || film.rows() != config_.rows)
+    throw std::logic_error("PathTracer: the film does not match the render settings");
+  WavefrontBindings b;
+  b.pool = &pool_;
+  b.scene = &scene;
+  b.run = RunConstants::make(camera, settings.width, settings.height, settings.seed, settings.max_depth);
+  b.film = &film;
+  auto stage = [&](const char* file, const char* kernel, size_t max_local = 0) {
+    return Stage(device, programs_, file, kernel, b, launcher_, max_local);
+  };
+  generate_ = stage("generate.cl", "generate_camera_rays");
+  extend_ = stage("extend.cl", "extend_closest_hit");
+  sort_ = stage("sort.cl", "sort_hits");
+  for (const ShadeKernel& s : kShadeKernels)
+    if (needed(s.when, config_, scene.tables))
+      shade_[s.queue] = stage(s.file, s.kernel, s.queue == SHADE_FLUORESCENT ? kFluorescentMaxLocal : 0);
+  connect_ = stage("connect.cl", "connect_shadow_rays");
+  accumulate_ = stage("accumulate.cl", "accumulate_film");
+  if (config_.fluorescence) accumulate_fluo_ = stage("accumulate.cl", "accumulate_fluorescent", kFluorescentMaxLocal);
+
+  // the free stack of a pass's start: every slot, popped in increasing order
+  free_stack_.resize(pool_.size);
+  for (size_t i = 0; i < pool_.size; ++i) free_stack_[i] = (cl_int)(pool_.size - 1 - i);
+  // The first launch of each kernel compiles it for its work-group size (PoCL): done here,
+  // with every count zero, so that rendering times hold no compilation.
+  const auto t0 = std::chrono::steady_clock::now();
+  device.write(pool_.queue_counts, control_.data(), control_.size() * sizeof(cl_int), "the queue counters");
+  for (Stage* s : {&generate_, &extend_, &sort_, &connect_, &accumulate_, &accumulate_fluo_})
+    if (s->built()) s->launch(launcher_, 1);
+  for (Stage& s : shade_)
+    if (s.built()) s.launch(launcher_, 1);
+  launcher_.sync();
+  launcher_.times() = KernelTimes{};
+  build_ms_ = programs_.build_ms() +
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  counters_.launched_items = 0;
+  launched_base_ = launcher_.launched_items();
+}
+
+void PathTracer::write_control() {
+  try {
+    // non-blocking: control_ is not touched again before the next blocking read
+    device_.queue().enqueueWriteBuffer(pool_.queue_counts, CL_FALSE, 0, control_.size() * sizeof(cl_int),
+                                       control_.data());
+  } catch (const cl::Error& e) {
+    throw DeviceError("cannot write the queue counters: " + cl_error_name(e.err()));
+  }
+}
+
+void PathTracer::read_counts() {
+  device_.read(pool_.queue_counts, counts_.data(), counts_.size() * sizeof(cl_int), "the queue counters");
 }
 
 void PathTracer::render_pass() {
   const uint32_t npix = (uint32_t)settings_.width * settings_.height;
-  for (uint32_t first = 0; first < npix; first += (uint32_t)pool_.size) {
-    const uint32_t count = std::min<uint32_t>((uint32_t)pool_.size, npix - first);
-    run(passes_ * npix + first, count);
-  }
-  ++passes_;
-  counters_.samples += npix;
-}
-
-void PathTracer::run(uint32_t first_sample, uint32_t count) {
-  stages_.generate(pool_, scene_.camera, settings_.width, settings_.height, first_sample, count, settings_.seed);
-  counters_.camera_rays += count;
-  uint32_t rays = count;
-  for (uint32_t depth = 0;; ++depth) {
-    stages_.extend(pool_, count);
-    // clear every counter but the ray queue's
-    const cl_int zeros[QUEUE_COUNT - 1] = {};
-    device_.queue().enqueueWriteBuffer(pool_.queue_counts, CL_TRUE, sizeof(cl_int), sizeof zeros, zeros);
-
-    int a = 0;
-    sort_.setArg(a++, pool_.ray_queue);
-    a = pool_.set_args(sort_, a);
-    a = buffers_.set_args(sort_, a);
-    sort_.setArg(a++, (cl_uint)settings_.max_depth);
-    sort_.setArg(a++, pool_.queue_counts);
-    for (const auto& q : pool_.shade_queue) sort_.setArg(a++, q);
-    stages_.launch(sort_, "sort_hits", count);
-
-    for (int f = 0; f < QUEUE_SHADE_COUNT; ++f) {
-      if (!shade_used_[f]) continue;
-      cl::Kernel& k = shade_[f];
-      a = 0;
-      k.setArg(a++, pool_.shade_queue[f]);
-      a = pool_.set_args(k, a);
-      a = buffers_.set_args(k, a);
-      k.setArg(a++, (cl_uint)settings_.seed);
-      k.setArg(a++, (cl_uint)settings_.max_depth);
-      k.setArg(a++, pool_.queue_counts);
-      k.setArg(a++, pool_.next_queue);
-      k.setArg(a++, pool_.shadow_o);
-      k.setArg(a++, pool_.shadow_d);
-      k.setArg(a++, pool_.shadow_path);
-      k.setArg(a++, pool_.shadow_contrib);
-      if (f == SHADE_FLUORESCENT) {
-        k.setArg(a++, buffers_.fluorescence);
-        a = pool_.set_fluo_args(k, a);
-      }
-      static const char* names[QUEUE_SHADE_COUNT] = {"shade_diffuse",       "shade_conductor",      "shade_dielectric",
-                                                     "shade_sheet",         "shade_pol_conductor",  "shade_pol_dielectric",
-                                                     "shade_pol_diffuse",   "shade_fluorescent"};
-      if (f == SHADE_FLUORESCENT) stages_.launch_bounded(k, names[f], count, 32);
-      else stages_.launch(k, names[f], count);
+  // The pool is empty between passes: every slot on the free stack, in order.
+  device_.write(pool_.free_queue, free_stack_.data(), free_stack_.size() * sizeof(cl_int), "the free slot stack");
+  uint32_t free_top = (uint32_t)pool_.size;  // slots on the free stack
+  uint32_t recycled = 0;    // slots of the paths that ended last bounce (finished queue)
+  uint32_t next_pixel = 0;  // the first pixel of this pass not started yet
+  uint32_t live = 0;        // paths going on into this bounce
+  int parity = 0;
+  for (;;) {
+    const uint32_t gen = std::min(recycled + free_top, npix - next_pixel);
+    const uint32_t rays = live + gen;
+    std::fill(control_.begin(), control_.end(), 0);
+    control_[QUEUE_RAY] = (cl_int)rays;
+    control_[QUEUE_PARITY] = parity;
+    control_[QUEUE_FREE] = (cl_int)free_top;
+    control_[QUEUE_RECYCLED] = (cl_int)recycled;
+    control_[QUEUE_GEN_COUNT] = (cl_int)gen;
+    control_[QUEUE_GEN_PIXEL] = (cl_int)next_pixel;
+    control_[QUEUE_GEN_SAMPLE] = (cl_int)passes_;
+    write_control();
+    // the paths that ended last bounce go to the film; their slots are generate's first
+    accumulate_.launch(launcher_, recycled);
+    if (accumulate_fluo_.built()) accumulate_fluo_.launch(launcher_, recycled);
+    counters_.working_items += recycled;
+    if (rays == 0) break;
+    generate_.launch(launcher_, gen);
+    if (gen < recycled) {  // the finished slots generate did not take go onto the free stack
+      device_.queue().enqueueCopyBuffer(pool_.finished_queue, pool_.free_queue, gen * sizeof(cl_int),
+                                        free_top * sizeof(cl_int), (recycled - gen) * sizeof(cl_int));
+      free_top += recycled - gen;
+    } else {
+      free_top -= gen - recycled;
     }
-
-    a = 0;
-    connect_.setArg(a++, (cl_uint)pool_.size);
-    connect_.setArg(a++, pool_.queue_counts);
-    connect_.setArg(a++, pool_.shadow_o);
-    connect_.setArg(a++, pool_.shadow_d);
-    connect_.setArg(a++, pool_.shadow_path);
-    connect_.setArg(a++, pool_.shadow_contrib);
-    connect_.setArg(a++, buffers_.bvh_nodes);
-    connect_.setArg(a++, buffers_.bvh_packs);
-    connect_.setArg(a++, pool_.radiance);
-    connect_.setArg(a++, pool_.fluo_radiance);
-    stages_.launch(connect_, "connect_shadow_rays", count);
-
-    cl_int counts[QUEUE_COUNT];
-    device_.read(pool_.queue_counts, counts, sizeof counts, "the queue counters");
-    stages_.sync();
+    extend_.launch(launcher_, rays);
+    sort_.launch(launcher_, rays);
+    read_counts();  // the shade queues (and the fluorescent paths accumulate_film queued)
+    if (accumulate_fluo_.built()) counters_.working_items += (uint64_t)counts_[QUEUE_FLUO];
+    uint64_t shaded = 0;
+    for (int f = 0; f < QUEUE_SHADE_COUNT; ++f) {
+      const uint32_t n = (uint32_t)counts_[QUEUE_SHADE + f];
+      if (n == 0) continue;
+      if (!shade_[f].built()) throw std::logic_error("sort queued paths for a shade kernel that was not built");
+      shade_[f].launch(launcher_, n);
+      shaded += n;
+      counters_.shade_paths[f] += n;
+    }
+    connect_.launch(launcher_, shaded);  // at most one shadow ray per shaded path
+    read_counts();
+    for (int s = 0; s < 4; ++s) counters_.state_paths[s] += (uint64_t)counts_[QUEUE_STATE + s];
+    counters_.working_items += gen + 2ull * rays + shaded + (uint64_t)counts_[QUEUE_SHADOW];
+    counters_.camera_rays += gen;
+    counters_.bounce_rays += live;
+    counters_.shadow_rays += (uint64_t)counts_[QUEUE_SHADOW];
     counters_.bounces++;
     counters_.occupancy_sum += (double)rays / pool_.size;
-    counters_.shadow_rays += (uint64_t)counts[QUEUE_SHADOW];
-    for (int f = 0; f < QUEUE_SHADE_COUNT; ++f) counters_.shade_paths[f] += (uint64_t)counts[QUEUE_SHADE + f];
-    for (int s = 0; s < 4; ++s) counters_.state_paths[s] += (uint64_t)counts[QUEUE_STATE + s];
-    const uint32_t next = (uint32_t)counts[QUEUE_NEXT];
-    if (next == 0) break;
-    counters_.bounce_rays += next;
-    rays = next;
-    pool_.swap_ray_queues();
-    const cl_int n = (cl_int)next;
-    device_.queue().enqueueWriteBuffer(pool_.queue_counts, CL_TRUE, QUEUE_RAY * sizeof(cl_int), sizeof n, &n);
+    live = (uint32_t)counts_[QUEUE_NEXT];
+    recycled = (uint32_t)counts_[QUEUE_FINISHED];
+    next_pixel += gen;
+    parity ^= 1;
   }
-
-  // the film's arguments of both accumulate kernels: spectra, bands, Y normalisation, film
-  auto set_film_args = [&](cl::Kernel& k, int a) {
-    k.setArg(a++, buffers_.spectra);
-    k.setArg(a++, (cl_float)settings_.bands.start);
-    k.setArg(a++, (cl_float)settings_.bands.step);
-    k.setArg(a++, (cl_int)settings_.bands.count());
-    k.setArg(a++, (cl_float)(1.0 / cie1931().y_integral));
-    k.setArg(a++, film_bands_);
-    k.setArg(a++, film_xyz_);
-    return a;
-  };
-  int a = 0;
-  accumulate_.setArg(a++, (cl_uint)count);
-  a = pool_.set_args(accumulate_, a);
-  a = set_film_args(accumulate_, a);
-  accumulate_.setArg(a++, pool_.next_queue);
-  accumulate_.setArg(a++, pool_.queue_counts);
-  stages_.launch(accumulate_, "accumulate_film", count);
-  if (fluorescent_) {
-    // the paths accumulate_film queued: their camera-side radiance (N² each)
-    a = 0;
-    accumulate_fluo_.setArg(a++, pool_.next_queue);
-    accumulate_fluo_.setArg(a++, pool_.queue_counts);
-    a = pool_.set_args(accumulate_fluo_, a);
-    a = set_film_args(accumulate_fluo_, a);
-    a = pool_.set_fluo_args(accumulate_fluo_, a);
-    accumulate_fluo_.setArg(a++, buffers_.fluorescence);
-    accumulate_fluo_.setArg(a++, buffers_.materials);
-    stages_.launch_bounded(accumulate_fluo_, "accumulate_fluorescent", count, 32);
-  }
-  stages_.sync();
-}
-
-FilmImage PathTracer::film(ExrLayers* layers) const {
-  FilmImage img;
-  img.width = settings_.width;
-  img.height = settings_.height;
-  img.bands = settings_.bands;
-  img.samples_per_pixel = passes_;
-  const size_t npix = (size_t)img.width * img.height;
-  const int nb = settings_.bands.count();
-  ComputeDevice& dev = device_;
-  std::vector<float> bands = dev.download<float>(film_bands_, npix * rows_ * nb, "the film");
-  std::vector<float> xyz = dev.download<float>(film_xyz_, npix * rows_ * 3, "the film");
-  const float inv = passes_ > 0 ? 1.0f / passes_ : 0.0f;
-  img.s0.resize(npix * nb);
-  img.xyz.resize(npix * 3);
-  for (size_t p = 0; p < npix; ++p) {
-    for (int b = 0; b < nb; ++b) img.s0[p * nb + b] = bands[(p * rows_) * nb + b] * inv;
-    for (int c = 0; c < 3; ++c) img.xyz[p * 3 + c] = xyz[(p * rows_) * 3 + c] * inv;
-  }
-  if (layers && rows_ == 4) {
-    static const char* names[3] = {"S1", "S2", "S3"};
-    for (int s = 1; s < 4; ++s) {
-      std::vector<float>& comp = layers->stokes[s - 1];
-      comp.resize(npix * nb);
-      std::vector<float> r(npix), g(npix), bl(npix);
-      for (size_t p = 0; p < npix; ++p) {
-        for (int b = 0; b < nb; ++b) comp[p * nb + b] = bands[(p * rows_ + s) * nb + b] * inv;
-        const float* x = &xyz[(p * rows_ + s) * 3];
-        const Vec3d rgb = xyz_to_linear_srgb({x[0] * inv, x[1] * inv, x[2] * inv});
-        r[p] = (float)rgb[0];
-        g[p] = (float)rgb[1];
-        bl[p] = (float)rgb[2];
-      }
-      layers->channels.emplace_back(std::string(names[s - 1]) + ".R", std::move(r));
-      layers->channels.emplace_back(std::string(names[s - 1]) + ".G", std::move(g));
-      layers->channels.emplace_back(std::string(names[s - 1]) + ".B", std::move(bl));
-    }
-    // kernels/mueller.h, convention 3: S3 > 0 is counter-clockwise seen toward the source
-    layers->polarisation_handedness = "left";
-  }
-  return img;
-}
-
-std::vector<float> PathTracer::stokes_xyz() const {
-  const size_t npix = (size_t)settings_.width * settings_.height;
-  std::vector<float> xyz = device_.download<float>(film_xyz_, npix * rows_ * 3, "the film");
-  const float inv = passes_ > 0 ? 1.0f / passes_ : 0.0f;
-  for (float& v : xyz) v *= inv;
-  return xyz;
+  launcher_.sync();
+  counters_.launched_items = launcher_.launched_items() - launched_base_;
+  ++passes_;
+  counters_.samples += npix;
 }
 
 }  // namespace stokes

@@ -1,20 +1,25 @@
 #pragma once
-// The spectral wavefront path tracer (DESIGN.md, "The wavefront loop"). One render pass
-// adds one sample to every pixel; a pass runs the image through the path pool in runs
-// of at most pool-size pixels, each run bounce by bounce:
+// The spectral wavefront path tracer (docs/architecture.md, "The wavefront loop"). One
+// render pass adds one sample to every pixel. The pool is kept full: every bounce,
+// camera rays of the pass's next pixels start in the slots of the paths that ended
+// (regeneration), until every pixel of the pass has started and every path has ended:
 //
-//   generate -> [ extend -> sort -> shade (diffuse | conductor | dielectric) -> connect ]* -> accumulate
+//   [ generate -> extend -> sort -> shade (one kernel per non-empty queue) -> connect
+//     -> accumulate ]*
 //
-// Queue lengths live on the device; the host reads the counters once per bounce to know
-// when a run is finished and to report queue occupancy.
+// Every launch is sized to its queue; the host writes the counter block once per bounce
+// and reads it twice (after sort: the shade queues; at the end: the next ray queue).
+#include <chrono>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "device/device.h"
-#include "film/film.h"
+#include "device/kernel_config.h"
+#include "render/device_film.h"
 #include "render/path_pool.h"
 #include "render/scene_buffers.h"
-#include "render/wavefront.h"
+#include "render/stage.h"
 #include "scene/scene.h"
 
 namespace stokes {
@@ -25,8 +30,8 @@ struct RenderSettings {
   uint32_t seed = 0;
   int wavelengths = 8;      // N of the batch: 4, 8 or 16
   BandLayout bands;         // film bands
-  size_t local_size = 0;    // OpenCL work-group size; 0 = the implementation's choice
-  size_t max_pool = size_t(1) << 20;  // path slots at most
+  size_t local_size = 0;    // OpenCL work-group size; 0 = 64
+  size_t max_pool = 0;      // path slots at most; 0 = the device's default (pool_size_for)
   bool stokes = false;       // record S0..S3 (four Mueller rows per polarised path)
   bool depolarised_return = true;  // diffuse returns a polarised path to the plain state
                                    // (1 row only; false keeps it polarised, to measure it)
@@ -43,8 +48,10 @@ struct RenderCounters {
   uint64_t camera_rays = 0;
   uint64_t bounce_rays = 0;   // extension rays after the camera ray
   uint64_t shadow_rays = 0;
-  uint64_t bounces = 0;       // extend launches
+  uint64_t bounces = 0;       // loop iterations (extend launches)
   double occupancy_sum = 0.0; // Σ over bounces of (rays in the queue / pool size)
+  uint64_t launched_items = 0;  // work-items launched (global sizes) by the loop
+  uint64_t working_items = 0;   // of those, the ones with a queue entry to work on
   // Path vertices by state, with RenderSettings::state_stats: plain, polarised,
   // fluorescent, both (every path the sort stage sees, per bounce).
   uint64_t state_paths[4] = {};
@@ -52,44 +59,46 @@ struct RenderCounters {
   uint64_t rays() const { return camera_rays + bounce_rays + shadow_rays; }
 };
 
+// The kernel configuration a scene and settings need (which path states run).
+KernelConfig kernel_config_for(const RenderSettings& settings, const SceneBuffers& scene);
+
 class PathTracer {
  public:
-  PathTracer(ComputeDevice& device, const Scene& scene, const SceneBuffers& buffers, const RenderSettings& settings);
+  // Builds (and warms: compiles every launch configuration of) the stages this scene needs;
+  // accumulates into `film` (the same size and rows as the settings).
+  PathTracer(ComputeDevice& device, const SceneBuffers& scene, const Camera& camera, const RenderSettings& settings,
+             DeviceFilm& film);
 
-  // Adds one sample per pixel.
+  // Adds one sample per pixel to the film.
   void render_pass();
   uint32_t samples_per_pixel() const { return passes_; }
-  // The film so far: sums divided by the samples per pixel. With Stokes output, `layers`
-  // (when given) receives S1..S3 per band and their linear sRGB images (S1.R ... S3.B).
-  FilmImage film(ExrLayers* layers = nullptr) const;
-  int rows() const { return rows_; }
-  // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
-  std::vector<float> stokes_xyz() const;
 
   const RenderCounters& counters() const { return counters_; }
-  KernelTimes& kernel_times() { return stages_.times(); }
-  double build_ms() const { return build_ms_; }
+  KernelTimes& kernel_times() { return launcher_.times(); }
+  double build_ms() const { return build_ms_; }  // programs built + first launches (compilation)
   size_t pool_size() const { return pool_.size; }
-  bool polarised() const { return polarised_; }  // the polarised state is built and running
-  bool fluorescent() const { return fluorescent_; }  // the fluorescent state is built and running
+  int rows() const { return config_.rows; }
+  bool polarised() const { return config_.polarisation; }  // the polarised state is built and running
+  bool fluorescent() const { return config_.fluorescence; }  // the fluorescent state is built and running
+  const KernelConfig& config() const { return config_; }
 
  private:
-  void run(uint32_t first_sample, uint32_t count);
+  void write_control();
+  void read_counts();
 
-  bool polarised_;
-  bool fluorescent_;
-  int rows_;
   ComputeDevice& device_;
-  const Scene& scene_;
-  const SceneBuffers& buffers_;
   RenderSettings settings_;
-  TraversalStages stages_;
+  KernelConfig config_;
   PathPool pool_;
-  BuiltProgram sort_prog_, shade_prog_, shade_pol_prog_, shade_fluo_prog_, accumulate_prog_;
-  cl::Kernel sort_, shade_[QUEUE_SHADE_COUNT], connect_, accumulate_, accumulate_fluo_;
-  bool shade_used_[QUEUE_SHADE_COUNT] = {};  // which shade kernels this scene needs
-  cl::Buffer film_bands_, film_xyz_;
+  DeviceFilm& film_;
+  ProgramSet programs_;
+  Launcher launcher_;
+  Stage generate_, extend_, sort_, connect_, accumulate_, accumulate_fluo_;
+  Stage shade_[QUEUE_SHADE_COUNT];
+  std::vector<cl_int> control_, counts_;  // the counter block as written / as read
+  std::vector<cl_int> free_stack_;        // the free slot stack of a pass's start
   double build_ms_ = 0.0;
+  uint64_t launched_base_ = 0;  // launcher_.launched_items() after the warm-up
   uint32_t passes_ = 0;
   RenderCounters counters_;
 };

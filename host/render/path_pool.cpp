@@ -1,81 +1,67 @@
 #include "render/path_pool.h"
 
-#include <string>
-
 namespace stokes {
 
-size_t PathPool::bytes_per_path(int nwl, bool pol, int nrows, bool fluo) {
-  const size_t f4 = sizeof(cl_float4), f = sizeof(cl_float), i = sizeof(cl_int);
-  size_t b = 3 * f4 + 4 * sizeof(cl_uint) + 2 * nwl * f + nwl * nrows * f + f;  // path state
-  b += 2 * i + QUEUE_SHADE_COUNT * i;                                            // queues
-  b += 2 * f4 + i + nwl * nrows * f + sizeof(cl_uint);                           // shadow rays
-  if (pol) b += nwl * nrows * f4 + f4;
-  if (fluo) b += nwl * f + 2 * nrows * nwl * f + (size_t)nwl * nwl * f + sizeof(cl_uint);
+namespace {
+
+enum class Extent { PER_PATH, PER_LANE, PER_COMPONENT, PER_CROSSTALK, PER_RAY_QUEUES, PER_SHADE_QUEUES, COUNTERS };
+enum class State { ALWAYS, POLARISED, FLUORESCENT };
+
+struct Declared {
+  const char* name;
+  size_t element_bytes;
+  Extent extent;
+  State state;
+};
+
+// STOKES_POOL_FIELDS as data: the OpenCL C element type `t` is the host's cl_t.
+const Declared kDeclared[] = {
+#define STOKES_POOL_DECLARED_(name, type, extent, state) {#name, sizeof(cl_##type), Extent::extent, State::state},
+    STOKES_POOL_FIELDS(STOKES_POOL_DECLARED_)
+#undef STOKES_POOL_DECLARED_
+};
+
+size_t elements(const Declared& d, size_t paths, int nwl, int rows, bool pol, bool fluo) {
+  if ((d.state == State::POLARISED && !pol) || (d.state == State::FLUORESCENT && !fluo)) return 1;  // token
+  switch (d.extent) {
+    case Extent::PER_PATH: return paths;
+    case Extent::PER_LANE: return paths * nwl;
+    case Extent::PER_COMPONENT: return paths * nwl * rows;
+    case Extent::PER_CROSSTALK: return paths * nwl * nwl;
+    case Extent::PER_RAY_QUEUES: return paths * 2;
+    case Extent::PER_SHADE_QUEUES: return paths * QUEUE_SHADE_COUNT;
+    case Extent::COUNTERS: return QUEUE_COUNT;
+  }
+  return 1;
+}
+
+}  // namespace
+
+size_t PathPool::bytes_per_path(int nwl, bool pol, int rows, bool fluo) {
+  size_t b = 0;
+  for (const Declared& d : kDeclared)
+    if (d.extent != Extent::COUNTERS) b += d.element_bytes * elements(d, 1, nwl, rows, pol, fluo);
   return b;
+}
+
+std::vector<PathPool::Field> PathPool::fields() const {
+  std::vector<Field> f;
+  for (const Declared& d : kDeclared)
+    f.push_back({d.name, d.element_bytes, elements(d, size, wavelengths, rows, polarised, fluorescent)});
+  return f;
 }
 
 PathPool::PathPool(ComputeDevice& device, size_t paths, int nwl, bool pol, int nrows, bool fluo)
     : size(paths), wavelengths(nwl), rows(nrows), polarised(pol), fluorescent(fluo) {
-  auto make = [&](size_t bytes, const char* what) {
-    bytes_ += bytes;
-    return device.buffer(bytes, std::string("the path pool's ") + what);
+  auto make = [&](const Field& f) {
+    bytes_ += f.element_bytes * f.elements;
+    return device.buffer(f.element_bytes * f.elements, std::string("the path pool's ") + f.name);
   };
-  const size_t f4 = sizeof(cl_float4), u = sizeof(cl_uint), f = sizeof(cl_float), i = sizeof(cl_int);
-  ray_o = make(paths * f4, "ray origins");
-  ray_d = make(paths * f4, "ray directions");
-  hit = make(paths * f4, "hits");
-  pixel = make(paths * u, "pixels");
-  sample = make(paths * u, "sample indices");
-  depth = make(paths * u, "depths");
-  flags = make(paths * u, "flags");
-  lambda = make(paths * nwl * f, "wavelengths");
-  beta = make(paths * nwl * f, "throughputs");
-  radiance = make(paths * nwl * nrows * f, "radiance");
-  prev_pdf = make(paths * f, "BSDF pdfs");
-  // without the polarised state the kernels never touch these: a token buffer each
-  row = make(pol ? paths * nwl * nrows * f4 : f4, "Mueller rows");
-  frame = make(pol ? paths * f4 : f4, "Stokes frames");
-  fluo_lambda = make(fluo ? paths * nwl * f : f, "camera-side wavelengths");
-  fluo_column = make(fluo ? paths * nwl * nrows * f : f, "camera-side filters");
-  fluo_radiance = make(fluo ? paths * nwl * nrows * f : f, "camera-side radiance");
-  crosstalk = make(fluo ? paths * nwl * nwl * f : f, "crosstalk matrices");
-  fluo_material = make(fluo ? paths * u : u, "fluorescent materials");
-  ray_queue = make(paths * i, "ray queue");
-  next_queue = make(paths * i, "next ray queue");
-  for (auto& q : shade_queue) q = make(paths * i, "shade queue");
-  queue_counts = make(QUEUE_COUNT * i, "queue counters");
-  shadow_o = make(paths * f4, "shadow ray origins");
-  shadow_d = make(paths * f4, "shadow ray directions");
-  shadow_path = make(paths * i, "shadow ray paths");
-  shadow_contrib = make(paths * nwl * nrows * f, "shadow ray contributions");
-  shadow_visible = make(paths * u, "shadow visibility");
-}
-
-int PathPool::set_args(cl::Kernel& k, int a) const {
-  k.setArg(a++, (cl_uint)size);
-  k.setArg(a++, ray_o);
-  k.setArg(a++, ray_d);
-  k.setArg(a++, hit);
-  k.setArg(a++, pixel);
-  k.setArg(a++, sample);
-  k.setArg(a++, depth);
-  k.setArg(a++, flags);
-  k.setArg(a++, lambda);
-  k.setArg(a++, beta);
-  k.setArg(a++, radiance);
-  k.setArg(a++, prev_pdf);
-  k.setArg(a++, row);
-  k.setArg(a++, frame);
-  return a;
-}
-
-int PathPool::set_fluo_args(cl::Kernel& k, int a) const {
-  k.setArg(a++, fluo_lambda);
-  k.setArg(a++, fluo_column);
-  k.setArg(a++, fluo_radiance);
-  k.setArg(a++, crosstalk);
-  k.setArg(a++, fluo_material);
-  return a;
+  const std::vector<Field> all = fields();
+  size_t i = 0;
+#define STOKES_POOL_ALLOCATE_(name, type, extent, state) name = make(all[i++]);
+  STOKES_POOL_FIELDS(STOKES_POOL_ALLOCATE_)
+#undef STOKES_POOL_ALLOCATE_
 }
 
 }  // namespace stokes

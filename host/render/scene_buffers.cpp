@@ -33,23 +33,11 @@ SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& 
   b.lights = device.upload(b.tables.lights, "the lights");
   b.prim_light = device.upload(b.tables.prim_light, "the emitter map");
   b.camera_filters = device.upload(b.tables.camera_filters, "the camera filters");
-  b.fluorescence = device.upload(b.tables.fluorescence, "the fluorescence matrices");
+  b.fluorescence_table = device.upload(b.tables.fluorescence, "the fluorescence matrices");
+  b.light_count = (cl_uint)b.tables.lights.size();
+  b.environment_light = (cl_int)b.tables.environment_light;
+  b.camera_filter_count = (cl_uint)b.tables.camera_filters.size();
   return b;
-}
-
-int SceneBuffers::set_args(cl::Kernel& k, int a) const {
-  k.setArg(a++, positions);
-  k.setArg(a++, normals);
-  k.setArg(a++, triangles);
-  k.setArg(a++, materials);
-  k.setArg(a++, spectra);
-  k.setArg(a++, lights);
-  k.setArg(a++, (cl_uint)tables.lights.size());
-  k.setArg(a++, prim_light);
-  k.setArg(a++, (cl_int)tables.environment_light);
-  const glm::vec4& s = tables.scene_sphere;
-  k.setArg(a++, cl_float4{{s.x, s.y, s.z, s.w}});
-  return a;
 }
 
 }  // namespace stokes

@@ -10,6 +10,8 @@
 
 namespace stokes {
 
+// One member per line of STOKES_SCENE_FIELDS (kernels/shared/scene_layout.h), bound to
+// every wavefront kernel by wavefront_args.h in that order.
 struct SceneBuffers {
   cl::Buffer bvh_nodes;   // float, BVH_NODE_FLOATS per node
   cl::Buffer bvh_packs;   // float, BVH_PACK_FLOATS per pack
@@ -20,16 +22,16 @@ struct SceneBuffers {
   cl::Buffer materials;   // DeviceMaterial
   cl::Buffer spectra;     // float, SPECTRUM_SAMPLES per row
   cl::Buffer lights;      // DeviceLight
+  cl_uint light_count = 0;
   cl::Buffer prim_light;  // int per triangle
+  cl_int environment_light = -1;
   cl::Buffer camera_filters;  // DeviceMaterial per camera filter
-  cl::Buffer fluorescence;    // float: the fluorescent materials' matrix blocks
-  size_t triangle_count = 0;
-  int stack_size = 0;     // the BVH's traversal stack need (-D BVH_STACK_SIZE)
-  SceneTables tables;     // the host copy of what was uploaded
+  cl_uint camera_filter_count = 0;
+  cl::Buffer fluorescence_table;  // float: the fluorescent materials' matrix blocks
 
-  // Sets the SCENE_PARAMS arguments (kernels/path_args.h) from `index` on; returns the
-  // index after them.
-  int set_args(cl::Kernel& k, int index) const;
+  size_t triangle_count = 0;
+  int stack_size = 0;     // the BVH's traversal stack need (kernel option BVH_STACK_SIZE)
+  SceneTables tables;     // the host copy of what was uploaded
 };
 
 SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& bvh);

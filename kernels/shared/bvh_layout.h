@@ -50,10 +50,8 @@
 #define BVH_PACK_OFF_E2 24
 #define BVH_PACK_OFF_PRIM 36
 
-/* Traversal stack entries per ray; the host checks each BVH against it and passes a
- * larger -D BVH_STACK_SIZE when a tree needs more. */
-#ifndef BVH_STACK_SIZE
-#define BVH_STACK_SIZE 64
-#endif
+/* Traversal stack entries per ray at least; the host computes what each BVH needs and
+ * passes it as the kernel option BVH_STACK_SIZE (kernels/config.h). */
+#define BVH_MIN_STACK_SIZE 64
 
 #endif

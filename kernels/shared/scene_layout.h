@@ -90,4 +90,34 @@ typedef struct {
   float pad;
 } DeviceLight; /* 16 × 4 bytes */
 
+/* The scene as every wavefront kernel receives it (path_args.h), declared once for the
+ * host (host/render/scene_buffers.h holds a member of each name) and the kernels:
+ *   X(name, OpenCL C parameter declaration)
+ *   bvh_nodes, bvh_packs  the 8-wide BVH (shared/bvh_layout.h)
+ *   positions, normals    float4 per vertex (w = 1, resp. 0); texcoords float2 per vertex
+ *   triangles             v0, v1, v2, material
+ *   materials, spectra    DeviceMaterial table; the spectrum table (SPECTRUM_SAMPLES per row)
+ *   lights, light_count   DeviceLight table (pmf ∝ power)
+ *   prim_light            per triangle: its light, or -1
+ *   environment_light     the environment's light index, or -1
+ *   camera_filters, camera_filter_count  filters in front of the sensor (sheet materials,
+ *                         from the scene toward the sensor)
+ *   fluorescence_table    the fluorescent materials' blocks (kernels/fluorescence.h) */
+#define STOKES_SCENE_FIELDS(X)                          \
+  X(bvh_nodes, global const float*)                     \
+  X(bvh_packs, global const float*)                     \
+  X(positions, global const float4*)                    \
+  X(normals, global const float4*)                      \
+  X(texcoords, global const float2*)                    \
+  X(triangles, global const uint4*)                     \
+  X(materials, global const DeviceMaterial*)            \
+  X(spectra, global const float*)                       \
+  X(lights, global const DeviceLight*)                  \
+  X(light_count, uint)                                  \
+  X(prim_light, global const int*)                      \
+  X(environment_light, int)                             \
+  X(camera_filters, global const DeviceMaterial*)       \
+  X(camera_filter_count, uint)                          \
+  X(fluorescence_table, global const float*)
+
 #endif

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "device/device.h"
+#include "device/kernel_config.h"
+#include "device/program.h"
 
 namespace stokes::test {
 
@@ -38,6 +40,15 @@ inline void launch(cl::Kernel& k, size_t n) {
 template <class T>
 cl::Buffer out_buffer(size_t n, const char* what) {
   return test_device().buffer(std::max<size_t>(n, 1) * sizeof(T), what);
+}
+
+// The kernel options of a default configuration with `wavelengths` per path: what a
+// test kernel that includes the renderer's headers is built with (kernels/config.h
+// refuses to compile without them).
+inline ProgramOptions kernel_test_options(int wavelengths = 8) {
+  KernelConfig c;
+  c.wavelengths = wavelengths;
+  return c.program_options();
 }
 
 // tests/kernels/<name>

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "render/integrator.h"
+#include "render/renderer.h"
 #include "scene/scene.h"
 #include "support/device_fixture.h"
 
@@ -114,10 +114,7 @@ struct PassStats {
 };
 
 inline PassStats render_passes(const Scene& scene, RenderSettings rs, int passes) {
-  ComputeDevice& dev = test_device();
-  Bvh bvh = build_bvh(scene.positions, scene.triangles);
-  SceneBuffers sb = upload_scene(dev, scene, bvh);
-  PathTracer pt(dev, scene, sb, rs);
+  Renderer pt(test_device(), scene, rs);
   PassStats st;
   st.width = rs.width;
   st.height = rs.height;

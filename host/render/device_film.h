@@ -1,0 +1,48 @@
+#pragma once
+// The film on the device: per-pixel sums of band radiance, CIE XYZ and the sample count
+// (STOKES_FILM_FIELDS of kernels/shared/wavefront_params.h), which the accumulate stage
+// adds finished paths to; apart from the path tracer, so that several tracers (devices,
+// shards) or none (a loaded film) can share the type.
+#include <CL/opencl.hpp>
+#include <vector>
+
+#include "device/device.h"
+#include "film/film.h"
+
+namespace stokes {
+
+class DeviceFilm {
+ public:
+  // A zeroed film of width × height pixels, `rows` Stokes components, `bands`.
+  DeviceFilm(ComputeDevice& device, int width, int height, int rows, const BandLayout& bands);
+
+  // STOKES_FILM_FIELDS: one member per line.
+  struct Args {
+    cl::Buffer film_bands, film_xyz, film_samples;
+    cl_float band_start = 0, band_step = 1;
+    cl_int band_count = 0;
+    cl_float inv_y_integral = 0;
+  };
+  const Args& args() const { return args_; }
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int rows() const { return rows_; }
+  const BandLayout& bands() const { return bands_; }
+
+  // The image so far: sums divided by `samples_per_pixel`. With Stokes output, `layers`
+  // (when given) receives S1..S3 per band and their linear sRGB images (S1.R ... S3.B).
+  FilmImage image(uint32_t samples_per_pixel, ExrLayers* layers = nullptr) const;
+  // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
+  std::vector<float> stokes_xyz(uint32_t samples_per_pixel) const;
+  // The samples each pixel received.
+  std::vector<uint32_t> sample_counts() const;
+
+ private:
+  ComputeDevice& device_;
+  int width_, height_, rows_;
+  BandLayout bands_;
+  Args args_;
+};
+
+}  // namespace stokes

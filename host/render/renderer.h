@@ -1,0 +1,59 @@
+#pragma once
+// The library's front door: a scene on a device, ready to render. Owns what a render is
+// made of (the BVH's statistics, the scene's device buffers, the film and the path tracer),
+// so the command line, the benchmarks and the tests all wire the pipeline the same way:
+//
+//   Renderer r(device, scene, settings);
+//   for (...) r.render_pass();
+//   FilmImage img = r.film();
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bvh/bvh.h"
+#include "device/device.h"
+#include "film/film.h"
+#include "render/device_film.h"
+#include "render/integrator.h"
+#include "render/scene_buffers.h"
+#include "scene/scene.h"
+
+namespace stokes {
+
+class Renderer {
+ public:
+  // Builds the BVH, uploads the scene, makes the film and builds (and warms) the kernels.
+  Renderer(ComputeDevice& device, const Scene& scene, const RenderSettings& settings);
+
+  void render_pass();  // one more sample per pixel
+  uint32_t samples_per_pixel() const { return tracer_->samples_per_pixel(); }
+
+  // The film so far (averaged); with Stokes output `layers` receives S1..S3.
+  FilmImage film(ExrLayers* layers = nullptr) const { return film_->image(samples_per_pixel(), layers); }
+  // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
+  std::vector<float> stokes_xyz() const { return film_->stokes_xyz(samples_per_pixel()); }
+  std::vector<uint32_t> sample_counts() const { return film_->sample_counts(); }
+
+  const RenderSettings& settings() const { return settings_; }
+  const BvhStats& bvh_stats() const { return bvh_stats_; }
+  const SceneBuffers& scene_buffers() const { return *buffers_; }
+  // Problems found while building the device tables (spectra clamped, ...).
+  const std::vector<std::string>& warnings() const { return buffers_->tables.warnings; }
+  PathTracer& tracer() { return *tracer_; }
+  const PathTracer& tracer() const { return *tracer_; }
+  const RenderCounters& counters() const { return tracer_->counters(); }
+  KernelTimes& kernel_times() { return tracer_->kernel_times(); }
+  double build_ms() const { return tracer_->build_ms(); }
+  int rows() const { return tracer_->rows(); }
+  bool polarised() const { return tracer_->polarised(); }
+  bool fluorescent() const { return tracer_->fluorescent(); }
+
+ private:
+  RenderSettings settings_;
+  BvhStats bvh_stats_;
+  std::unique_ptr<SceneBuffers> buffers_;
+  std::unique_ptr<DeviceFilm> film_;
+  std::unique_ptr<PathTracer> tracer_;
+};
+
+}  // namespace stokes

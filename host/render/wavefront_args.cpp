@@ -1,0 +1,62 @@
+#include "render/wavefront_args.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "common/error.h"
+#include "kernels/shared/wavefront_params.h"
+#include "render/device_film.h"
+
+namespace stokes {
+
+RunConstants RunConstants::make(const Camera& camera, int width, int height, uint32_t seed, uint32_t max_depth) {
+  RunConstants r;
+  r.seed = seed;
+  r.max_depth = max_depth;
+  r.width = (cl_uint)width;
+  r.height = (cl_uint)height;
+  const float tan_half = std::tan(0.5f * camera.yfov);
+  const float aspect = (float)width / (float)height;
+  const glm::vec3 rt = camera.right * (tan_half * aspect), up = camera.up * tan_half;
+  r.cam_origin = {{camera.position.x, camera.position.y, camera.position.z, 0.0f}};
+  r.cam_forward = {{camera.forward.x, camera.forward.y, camera.forward.z, 0.0f}};
+  r.cam_right = {{rt.x, rt.y, rt.z, 0.0f}};
+  r.cam_up = {{up.x, up.y, up.z, 0.0f}};
+  return r;
+}
+
+
+void bind_wavefront_args(ComputeDevice& device, cl::Kernel& k, const std::string& kernel_name,
+                         const WavefrontBindings& b) {
+  cl_uint index = 0;
+  const char* arg = "pool";
+  auto set = [&](const char* name, const auto& value) {
+    arg = name;
+    k.setArg(index++, value);
+  };
+  try {
+    const PathPool& pool = *b.pool;
+    const SceneBuffers& scene = *b.scene;
+    const RunConstants& run = b.run;
+    set("pool", (cl_uint)pool.size);
+#define STOKES_BIND_POOL_(name, type, extent, state) set(#name, pool.name);
+    STOKES_POOL_FIELDS(STOKES_BIND_POOL_)
+#undef STOKES_BIND_POOL_
+#define STOKES_BIND_SCENE_(name, decl) set(#name, scene.name);
+    STOKES_SCENE_FIELDS(STOKES_BIND_SCENE_)
+#undef STOKES_BIND_SCENE_
+#define STOKES_BIND_RUN_(name, decl) set(#name, run.name);
+    STOKES_RUN_FIELDS(STOKES_BIND_RUN_)
+#undef STOKES_BIND_RUN_
+    if (!b.film) throw std::logic_error("bind_wavefront_args: no film");
+    const DeviceFilm::Args& film = b.film->args();
+#define STOKES_BIND_FILM_(name, decl) set(#name, film.name);
+    STOKES_FILM_FIELDS(STOKES_BIND_FILM_)
+#undef STOKES_BIND_FILM_
+  } catch (const cl::Error& e) {
+    throw DeviceError("cannot bind argument " + std::to_string(index - 1) + " (" + arg + ") of kernel " +
+                      kernel_name + ": " + cl_error_name(e.err()));
+  }
+}
+
+}  // namespace stokes
