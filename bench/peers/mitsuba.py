@@ -5,7 +5,7 @@
     python3 bench/peers/mitsuba.py [OPTIONS]    # the same, without the Debian packages and the build
 
 Options: --res WxH, --spp S, --depth D, --repeats R, --scenes a,b,...|all, --quick,
---stokes-bin PATH, --wavelengths N (stokes' lanes per path), --no-docs, --venv DIR.
+--stokes-bin PATH, --wavelengths N (stokes' lanes per path), --no-docs, --out FILE, --venv DIR.
 
 Run by the system python3, it makes its own virtual environment (build/peers-venv), installs
 Mitsuba 3.9.x and numpy there with pip, points DRJIT_LIBLLVM_PATH at the newest libLLVM the
@@ -858,8 +858,11 @@ def bench_scene(mi, name, spec, args, stokes_bin, workdir, log):
 
 
 def fmt_pm(x, se, digits=3):
+    """x ± se, with at least `digits` decimals and enough to show two figures of se."""
     if se is None or not math.isfinite(se):
         return "%.*f" % (digits, x)
+    if se > 0:
+        digits = min(max(digits, 1 - int(math.floor(math.log10(se)))), 7)
     return "%.*f ± %.*f" % (digits, x, digits, se)
 
 
@@ -962,6 +965,7 @@ def parse_args(argv):
     p.add_argument("--stokes-bin", default=os.path.join(ROOT, os.environ.get("STOKES_BUILD_DIR", "build"), "stokes"))
     p.add_argument("--wavelengths", type=int, default=8, help="stokes --wavelengths (Mitsuba carries 4)")
     p.add_argument("--no-docs", action="store_true", help="do not update docs/performance.md")
+    p.add_argument("--out", help="write the JSON here instead of bench/results/peers-<date>-<host>.json")
     p.add_argument("--venv", help="the virtual environment (default build/peers-venv)")
     a = p.parse_args(argv)
     if a.quick:
@@ -1025,7 +1029,9 @@ def main(argv):
     md = markdown(report)
     out_json = json.dumps(report, indent=1)
     print(out_json)
-    if args.quick:
+    if args.out:
+        path = os.path.abspath(args.out)
+    elif args.quick:
         path = os.path.join(workdir, "peers-quick.json")
     else:
         host = re.sub(r"[^A-Za-z0-9._-]+", "-", socket.gethostname()) or "host"
