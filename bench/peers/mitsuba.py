@@ -925,10 +925,14 @@ def update_docs(md):
 
 
 def git_commit():
+    """HEAD, with "-dirty" when tracked files differ from it (other than the two this
+    benchmark writes itself)."""
     r = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True, text=True)
     commit = r.stdout.strip() or "unknown"
-    dirty = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
-                           capture_output=True, text=True).stdout.strip()
+    status = subprocess.run(["git", "-C", ROOT, "status", "--porcelain", "--untracked-files=no"],
+                            capture_output=True, text=True).stdout.splitlines()
+    dirty = [line[3:] for line in status if line[3:] != "docs/performance.md" and
+             not line[3:].startswith("bench/results/")]
     return commit + ("-dirty" if dirty else "")
 
 
