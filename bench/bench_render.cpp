@@ -8,7 +8,7 @@
 // Then polarisation on vs off, fluorescence on vs off, and the share of each path state.
 //
 //   bench_render [--scenes a.gltf,b.gltf] [--res WxH] [--passes K] [--device D] [--max-depth D]
-//                [--wavelengths 4,8,16] [--no-polarisation-comparison]
+//                [--wavelengths 4,8,16] [--no-polarisation-comparison] [--pool MAX_PATHS]
 //                [--fluorescence-scene f.gltf] [--states-scene s.gltf]
 #include <nlohmann/json.hpp>
 
@@ -37,7 +37,7 @@ namespace {
 struct Args {
   std::vector<std::string> scenes;
   int width = 256, height = 256, passes = 8;
-  size_t local_size = 0;
+  size_t local_size = 0, max_pool = 0;
   uint32_t max_depth = 8;
   std::string device;
   std::vector<int> wavelengths{4, 8, 16};
@@ -71,6 +71,8 @@ Args parse(int argc, char** argv) {
       a.max_depth = (uint32_t)std::atoi(next().c_str());
     } else if (s == "--local-size") {
       a.local_size = std::strtoul(next().c_str(), nullptr, 10);
+    } else if (s == "--pool") {
+      a.max_pool = std::strtoul(next().c_str(), nullptr, 10);
     } else if (s == "--wavelengths") {
       a.wavelengths.clear();
       std::stringstream ss(next());
@@ -97,6 +99,7 @@ RunSettings settings_of(const Args& a) {
   r.passes = a.passes;
   r.max_depth = a.max_depth;
   r.local_size = a.local_size;
+  r.max_pool = a.max_pool;
   return r;
 }
 
@@ -109,6 +112,7 @@ int run(const Args& args) {
                      {"passes", args.passes},
                      {"max_depth", args.max_depth},
                      {"local_size", args.local_size},
+                     {"max_pool", args.max_pool},
                      {"bands", "380:780:10"},
                      {"timing", "wall time of the timed passes, after one warm-up pass"}};
   DeviceInfo info = select_device(args.device);

@@ -38,6 +38,7 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
   rs.max_depth = args.max_depth;
   rs.wavelengths = nwl;
   rs.local_size = args.local_size;
+  rs.max_pool = args.max_pool;
   Renderer pt(device, scene, rs);
   pt.render_pass();  // warm-up: first-launch costs stay out of the timing
   const RenderCounters c0 = pt.counters();

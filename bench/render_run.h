@@ -18,6 +18,7 @@ struct RunSettings {
   int width = 256, height = 256, passes = 8;
   uint32_t max_depth = 8;
   size_t local_size = 0;
+  size_t max_pool = 0;  // path slots at most (0: the renderer's default)
 };
 
 struct RunOptions {

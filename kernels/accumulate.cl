@@ -1,5 +1,7 @@
-/* Wavefront stage 6, accumulate: adds the radiance of every path that ended last bounce
- * (finished_queue[0 .. RECYCLED), before generate reuses their slots) to its pixel. A pass starts one
+/* Wavefront stage 6, accumulate: adds the radiance of finished paths to their pixels:
+ * when a pass fits in the pool, once at its end over the slots in order (slot = pixel:
+ * the film is swept in memory order); otherwise every bounce, the paths that ended last
+ * bounce (finished_queue[0 .. RECYCLED)), before generate reuses their slots. A pass starts one
  * sample per pixel, so no two work-items touch one pixel, each pixel receives its samples
  * in pass order and the sum is the same whatever the work-group size, the slots or the
  * queue order.
@@ -46,8 +48,8 @@ inline void sample_done(int i, WAVEFRONT_PARAMS) { film_samples[path_pixel[i]] +
  * them. */
 kernel void accumulate_film(WAVEFRONT_PARAMS) {
   const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_RECYCLED]) return;
-  const int i = finished_queue[q];
+  if (q >= queue_counts[QUEUE_ACCUMULATE]) return;
+  const int i = queue_counts[QUEUE_ACCUMULATE_SLOTS] ? q : finished_queue[q];
 #if STOKES_FLUORESCENCE
   if (path_flags[i] & PATH_FLAG_FLUORESCENT) {
     fluo_queue[atomic_inc(&queue_counts[QUEUE_FLUO])] = i;

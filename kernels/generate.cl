@@ -34,6 +34,7 @@ kernel void generate_camera_rays(WAVEFRONT_PARAMS) {
   path_sample[i] = sample;
   path_depth[i] = 0u;
   path_prev_pdf[i] = 0.0f;
+  path_eta_scale[i] = 1.0f;
   float lambda[STOKES_NWL], pdf[STOKES_NWL];
   wavelength_sample_batch(rng_uniform(key, DIM_LAMBDA), STOKES_NWL, lambda, pdf);
   for (int k = 0; k < STOKES_NWL; ++k) path_lambda[LANE(k, i)] = lambda[k];

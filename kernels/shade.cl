@@ -13,8 +13,8 @@
 #include "lights.h"
 #include "bsdf.h"
 #include "vertex.h"
+#include "roulette.h"
 
-#define RR_START_DEPTH 3
 
 /* 1: the path goes on (queued for the next bounce); 0: it ended here. */
 inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
@@ -119,12 +119,13 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   beta = filter_compose(&beta, &sampled);
   const float maxb = filter_max(&beta);
   if (!(maxb > 0.0f)) return 0;
-  if (depth + 1 >= RR_START_DEPTH) {
-    const float q = fmin(0.95f, maxb);
-    if (rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)) >= q) return 0;
-    filter_scale(&beta, 1.0f / q);
-  }
+  const float eta_scale = eta_scale_after(path_eta_scale[path], transmitted,
+                                          pa[bs.kept_lane >= 0 ? bs.kept_lane : max(single_lane, 0)]);
+  const float rr = roulette_weight(depth, maxb, eta_scale, rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)));
+  if (rr == 0.0f) return 0;
+  filter_scale(&beta, rr);
   filter_store(path_beta, pool, path, &beta);
+  path_eta_scale[path] = eta_scale;
   uint nflags = flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET);
   if (bs.delta) nflags |= PATH_FLAG_SPECULAR;
   if (bs.kept_lane >= 0) nflags |= PATH_FLAG_SINGLE_WAVELENGTH;

@@ -31,8 +31,8 @@
 #include "fluorescence.h"
 #include "fluorescent_state.h"
 #include "mueller.h"
+#include "roulette.h"
 
-#define RR_START_DEPTH 3
 #define LOBE_MIN 0.1f /* each lobe that can contribute is chosen at least this often */
 
 /* 1: the path goes on (queued for the next bounce); 0: it ended here. */
@@ -149,12 +149,8 @@ inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
       maxa = fmax(maxa, a[0][k]);
     }
     if (!(maxa > 0.0f)) return 0;
-    float rr = 1.0f;
-    if (depth + 1 >= RR_START_DEPTH) {
-      const float qk = fmin(0.95f, maxa);
-      if (rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)) >= qk) return 0;
-      rr = 1.0f / qk;
-    }
+    const float rr = roulette_weight(depth, maxa, path_eta_scale[path], rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)));
+    if (rr == 0.0f) return 0;
 #if STOKES_POLARISATION
     if (polarised_column) { /* Stokes output: the rows keep their S0 entries */
       for (int c = 0; c < STOKES_ROWS; ++c)

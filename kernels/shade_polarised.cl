@@ -22,8 +22,8 @@
 #include "mueller.h"
 #include "fresnel_polarised.h"
 #include "sheets.h"
+#include "roulette.h"
 
-#define RR_START_DEPTH 3
 
 /* Rows of a path, starting it in the polarised state when it is not: a plain path's rows
  * are β times those of the identity (row c = β e_c), or, after a depolarising event, only
@@ -206,13 +206,14 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
     maxr = fmax(maxr, row[0][k].x);
   }
   if (!(maxr > 0.0f)) return 0;
-  if (depth + 1 >= RR_START_DEPTH) {
-    const float q = fmin(0.95f, maxr);
-    if (rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)) >= q) return 0;
-    for (int c = 0; c < STOKES_ROWS; ++c)
-      for (int k = 0; k < STOKES_NWL; ++k) row[c][k] /= q;
-  }
+  const float eta_scale = eta_scale_after(path_eta_scale[path], bs.transmitted,
+                                          pa[bs.kept_lane >= 0 ? bs.kept_lane : max(single_lane, 0)]);
+  const float rr = roulette_weight(depth, maxr, eta_scale, rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)));
+  if (rr == 0.0f) return 0;
+  for (int c = 0; c < STOKES_ROWS; ++c)
+    for (int k = 0; k < STOKES_NWL; ++k) row[c][k] *= rr;
   rows_store(path, pool, path_row, row);
+  path_eta_scale[path] = eta_scale;
   path_frame[path] = (float4)(s, 0.0f);
   uint nflags = (flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET)) | PATH_FLAG_POLARISED;
   if (bs.delta) nflags |= PATH_FLAG_SPECULAR;

@@ -137,6 +137,10 @@ void PathTracer::render_pass() {
   const uint32_t npix = (uint32_t)settings_.width * settings_.height;
   // The pool is empty between passes: every slot on the free stack, in order.
   device_.write(pool_.free_queue, free_stack_.data(), free_stack_.size() * sizeof(cl_int), "the free slot stack");
+  // A pass that fits in the pool runs without regeneration, and its paths go to the film at
+  // its end, in slot order = pixel order (the film swept in memory order); otherwise the
+  // paths that ended are added every bounce, before their slots take new camera rays.
+  const bool whole_pass = npix <= pool_.size;
   uint32_t free_top = (uint32_t)pool_.size;  // slots on the free stack
   uint32_t recycled = 0;    // slots of the paths that ended last bounce (finished queue)
   uint32_t next_pixel = 0;  // the first pixel of this pass not started yet
@@ -153,11 +157,14 @@ void PathTracer::render_pass() {
     control_[QUEUE_GEN_COUNT] = (cl_int)gen;
     control_[QUEUE_GEN_PIXEL] = (cl_int)next_pixel;
     control_[QUEUE_GEN_SAMPLE] = (cl_int)passes_;
+    const uint32_t accumulate = whole_pass ? (rays == 0 ? npix : 0) : recycled;
+    control_[QUEUE_ACCUMULATE] = (cl_int)accumulate;
+    control_[QUEUE_ACCUMULATE_SLOTS] = whole_pass ? 1 : 0;
     write_control();
-    // the paths that ended last bounce go to the film; their slots are generate's first
-    accumulate_.launch(launcher_, recycled);
-    if (accumulate_fluo_.built()) accumulate_fluo_.launch(launcher_, recycled);
-    counters_.working_items += recycled;
+    // paths that ended go to the film (their slots are generate's first)
+    accumulate_.launch(launcher_, accumulate);
+    if (accumulate_fluo_.built()) accumulate_fluo_.launch(launcher_, accumulate);
+    counters_.working_items += accumulate;
     if (rays == 0) break;
     generate_.launch(launcher_, gen);
     if (gen < recycled) {  // the finished slots generate did not take go onto the free stack
@@ -190,7 +197,7 @@ void PathTracer::render_pass() {
     counters_.bounces++;
     counters_.occupancy_sum += (double)rays / pool_.size;
     live = (uint32_t)counts_[QUEUE_NEXT];
-    recycled = (uint32_t)counts_[QUEUE_FINISHED];
+    recycled = whole_pass ? 0 : (uint32_t)counts_[QUEUE_FINISHED];
     next_pixel += gen;
     parity ^= 1;
   }

@@ -49,6 +49,7 @@
  *   path_radiance radiance gathered so far (not yet divided by the wavelength pdf:
  *                 accumulate does that), STOKES_ROWS Stokes components per lane
  *   path_prev_pdf solid-angle pdf of the last BSDF sample (MIS at emitter hits)
+ *   path_eta_scale the product of η² over the path's refractions (roulette.h)
  *   path_row      polarised state: the sensor's Mueller rows per wavelength, STOKES_ROWS of
  *                 them (a path is polarised when PATH_FLAG_POLARISED is set; its beta is
  *                 then unused)
@@ -101,6 +102,7 @@
   X(path_beta, float, PER_LANE, ALWAYS)                 \
   X(path_radiance, float, PER_COMPONENT, ALWAYS)        \
   X(path_prev_pdf, float, PER_PATH, ALWAYS)             \
+  X(path_eta_scale, float, PER_PATH, ALWAYS)            \
   X(path_row, float4, PER_COMPONENT, POLARISED)         \
   X(path_frame, float4, PER_PATH, POLARISED)            \
   X(fluo_lambda, float, PER_LANE, FLUORESCENT)          \
@@ -154,6 +156,11 @@ enum {
   QUEUE_FREE,              /* control: slots on the free stack before generate */
   QUEUE_RECYCLED,          /* control: the paths that ended last bounce, whose slots
                               (finished_queue[0 .. RECYCLED)) generate takes first */
+  QUEUE_ACCUMULATE,        /* control: paths accumulate adds to the film: the RECYCLED
+                              ones, or (a pass that fits the pool, at its end) slots
+                              0 .. ACCUMULATE − 1 in slot order, which is pixel order */
+  QUEUE_ACCUMULATE_SLOTS,  /* control: 1 = accumulate reads slots directly, 0 = the
+                              finished queue */
   QUEUE_GEN_COUNT,         /* control: camera rays generate starts this bounce */
   QUEUE_GEN_PIXEL,         /* control: the pixel of the first of them (then one per pixel) */
   QUEUE_GEN_SAMPLE,        /* control: their sample index within the pixel (the pass) */
