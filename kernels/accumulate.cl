@@ -23,20 +23,23 @@
 
 /* Adds component c of a path's radiance L_k at wavelengths λ_k to its pixel. */
 inline void film_add(uint pixel, int c, const float* lambda, const float* L, WAVEFRONT_PARAMS) {
-  float X = 0.0f, Y = 0.0f, Z = 0.0f;
-  for (int k = 0; k < STOKES_NWL; ++k) {
-    if (L[k] == 0.0f || !isfinite(L[k])) continue;
-    const float w = L[k] / (STOKES_NWL * wavelength_pdf(lambda[k]));
-    const int b = (int)floor((lambda[k] - band_start) / band_step);
-    if (b >= 0 && b < band_count) film_bands[((size_t)pixel * STOKES_ROWS + c) * band_count + b] += w / band_step;
-    X += w * spectrum_eval(spectra, SPECTRUM_CIE_X, lambda[k]);
-    Y += w * spectrum_eval(spectra, SPECTRUM_CIE_Y, lambda[k]);
-    Z += w * spectrum_eval(spectra, SPECTRUM_CIE_Z, lambda[k]);
-  }
+  const floatN lam = vloadN(0, lambda), Ln = vloadN(0, L);
+  /* lanes that carry nothing (or a non-finite value) add nothing */
+  const intN live = Ln != 0.0f && isfinite(Ln);
+  const floatN w = select((floatN)(0.0f), Ln / (STOKES_NWL * wavelength_pdfN(lam)), live);
+  const intN band = convert_intN(floor((lam - band_start) / band_step));
+  int b[STOKES_NWL], on[STOKES_NWL];
+  float wk[STOKES_NWL];
+  vstoreN(band, 0, b);
+  vstoreN(live, 0, on);
+  vstoreN(w, 0, wk);
+  global float* bands = film_bands + ((size_t)pixel * STOKES_ROWS + c) * band_count;
+  for (int k = 0; k < STOKES_NWL; ++k)
+    if (on[k] && b[k] >= 0 && b[k] < band_count) bands[b[k]] += wk[k] / band_step;
   const size_t o = ((size_t)pixel * STOKES_ROWS + c) * 3;
-  film_xyz[o + 0] += X * inv_y_integral;
-  film_xyz[o + 1] += Y * inv_y_integral;
-  film_xyz[o + 2] += Z * inv_y_integral;
+  film_xyz[o + 0] += lanes_sum(w * spectrum_evalN(spectra, SPECTRUM_CIE_X, lam)) * inv_y_integral;
+  film_xyz[o + 1] += lanes_sum(w * spectrum_evalN(spectra, SPECTRUM_CIE_Y, lam)) * inv_y_integral;
+  film_xyz[o + 2] += lanes_sum(w * spectrum_evalN(spectra, SPECTRUM_CIE_Z, lam)) * inv_y_integral;
 }
 
 /* A finished path's pixel has one more sample. (Its slot, still in the finished queue, is

@@ -56,6 +56,12 @@ inline int refract_local(float3 w, float3 m, float eta, float3* wt) {
  * Returns 1 when the dielectric's index varies with wavelength (dispersion). */
 inline int material_lanes(const int family, const DeviceMaterial* m, global const float* spectra,
                           const float* lambda, int entering, float* pa, float* pb) {
+  if (family == MATERIAL_DIFFUSE || family == MATERIAL_CONDUCTOR) {
+    const floatN l = vloadN(0, lambda);
+    vstoreN(spectrum_evalN(spectra, family == MATERIAL_DIFFUSE ? m->reflectance : m->eta, l), 0, pa);
+    vstoreN(family == MATERIAL_DIFFUSE ? (floatN)(0.0f) : spectrum_evalN(spectra, m->k, l), 0, pb);
+    return 0;
+  }
   for (int k = 0; k < STOKES_NWL; ++k) {
     pb[k] = 0.0f;
     if (family == MATERIAL_DIFFUSE) {

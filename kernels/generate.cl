@@ -35,9 +35,11 @@ kernel void generate_camera_rays(WAVEFRONT_PARAMS) {
   path_depth[i] = 0u;
   path_prev_pdf[i] = 0.0f;
   path_eta_scale[i] = 1.0f;
-  float lambda[STOKES_NWL], pdf[STOKES_NWL];
-  wavelength_sample_batch(rng_uniform(key, DIM_LAMBDA), STOKES_NWL, lambda, pdf);
-  for (int k = 0; k < STOKES_NWL; ++k) path_lambda[LANE(k, i)] = lambda[k];
+  floatN lambda_n, pdf_n;
+  wavelength_sample_batchN(rng_uniform(key, DIM_LAMBDA), &lambda_n, &pdf_n);
+  vstoreN(lambda_n, i, path_lambda);
+  float lambda[STOKES_NWL];
+  vstoreN(lambda_n, 0, lambda);
   /* Camera filters, listed from the scene toward the sensor: the sensor's row is
    * e0 · M_last ⋯ M_first, each element rotated to its angle from the image's horizontal
    * (the ray's frame x is the camera's right vector made ⊥ to the ray). */

@@ -120,7 +120,7 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   }
   ls->spectrum = L.spectrum;
   ls->scale = scale;
-  for (int k = 0; k < STOKES_NWL; ++k) ls->Le.v[k] = scale * spectrum_eval(spectra, L.spectrum, lambda[k]);
+  vstoreN(scale * spectrum_evalN(spectra, L.spectrum, vloadN(0, lambda)), 0, ls->Le.v);
   return 1;
 }
 

@@ -4,6 +4,8 @@
 #ifndef STOKES_SAMPLING_H
 #define STOKES_SAMPLING_H
 
+#include "lanes.h"
+
 #define STOKES_PI 3.14159265358979323846f
 
 /* Tangent t and bitangent b completing the unit normal n to a right-handed frame
@@ -94,6 +96,15 @@ inline float power_heuristic(float pf, float pg) {
   const float r = pf / pg;
   const float r2 = r * r;
   return r2 / (1.0f + r2);
+}
+
+/* The same for a batch of densities pg (one per lane), lane by lane. */
+inline floatN power_heuristicN(float pf, floatN pg) {
+  if (!(pf > 0.0f)) return (floatN)(0.0f);
+  const floatN r_hi = pg / pf, r_lo = pf / pg;
+  floatN w = select(r_lo * r_lo / (1.0f + r_lo * r_lo), 1.0f / (1.0f + r_hi * r_hi), pf >= pg);
+  if (isinf(pf)) w = select((floatN)(1.0f), (floatN)(0.5f), isinf(pg));
+  return select(w, select((floatN)(0.0f), (floatN)(1.0f), pg == 0.0f), !(pg > 0.0f));
 }
 
 #endif

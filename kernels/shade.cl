@@ -75,16 +75,14 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
        * through the path's throughput */
       SpectralFilter vertex;
       const float cos_i = fabs(wi.z);
-      for (int k = 0; k < STOKES_NWL; ++k) {
-        const float w = ls.delta ? 1.0f : power_heuristic(ls.pdf, pdf_lane[k]);
-        vertex.v[k] = f[k] * cos_i * w / ls.pdf;
-      }
+      const floatN w = ls.delta ? (floatN)(1.0f) : power_heuristicN(ls.pdf, vloadN(0, pdf_lane));
+      vstoreN(vloadN(0, f) * w * (cos_i / ls.pdf), 0, vertex.v);
       const SpectralFilter through = filter_compose(&beta, &vertex);
       const SpectralLight contrib = filter_apply(&through, &ls.Le);
       const int any = !light_is_black(&contrib);
       if (any) {
         const int s = shadow_ray_push(&ls, v.p, v.ng, gcos, path, queue_counts, shadow_o, shadow_d, shadow_path);
-        light_store(shadow_contrib, pool, s, &contrib);
+        light_store_s0(shadow_contrib, pool, s, &contrib);
         for (int c = 1; c < STOKES_ROWS; ++c) /* unpolarised light through a plain path: S0 only */
           for (int k = 0; k < STOKES_NWL; ++k) shadow_contrib[COMP(c, k, s)] = 0.0f;
       }

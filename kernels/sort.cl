@@ -16,9 +16,15 @@
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
 inline void add_emission(int path, uint flags, int row, float w, WAVEFRONT_PARAMS) {
+  const floatN le = w * spectrum_evalN(spectra, row, vloadN(path, path_lambda));
+  if (!(flags & PATH_FLAG_POLARISED)) { /* unpolarised light through a plain path: S0 only */
+    const size_t o = (size_t)path * STOKES_ROWS;
+    vstoreN(vloadN(o, path_radiance) + vloadN(path, path_beta) * le, o, path_radiance);
+    return;
+  }
   for (int k = 0; k < STOKES_NWL; ++k) {
-    const float le = w * spectrum_eval(spectra, row, path_lambda[LANE(k, path)]);
-    for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, k, path)] += SENSOR_FILTER_COMP(flags, c, k, path) * le;
+    const float lk = w * spectrum_eval(spectra, row, path_lambda[LANE(k, path)]);
+    for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, k, path)] += SENSOR_FILTER_COMP(flags, c, k, path) * lk;
   }
 }
 

@@ -14,6 +14,7 @@
 #define STOKES_SPECTRAL_H
 
 #include "config.h"
+#include "lanes.h"
 
 typedef struct {
   float v[STOKES_NWL];
@@ -23,61 +24,52 @@ typedef struct {
   float v[STOKES_NWL];
 } SpectralFilter;
 
+/* Each operation works on the whole batch as one vector (lanes.h). */
+#define SPECTRAL_GET_(x) vloadN(0, (x)->v)
+#define SPECTRAL_SET_(x, value) vstoreN((value), 0, (x).v)
+
 inline SpectralFilter filter_identity(void) {
   SpectralFilter f;
-  for (int k = 0; k < STOKES_NWL; ++k) f.v[k] = 1.0f;
+  SPECTRAL_SET_(f, (floatN)(1.0f));
   return f;
 }
 
 /* a ∘ b: light through b first, then through a */
 inline SpectralFilter filter_compose(const SpectralFilter* a, const SpectralFilter* b) {
   SpectralFilter f;
-  for (int k = 0; k < STOKES_NWL; ++k) f.v[k] = a->v[k] * b->v[k];
+  SPECTRAL_SET_(f, SPECTRAL_GET_(a) * SPECTRAL_GET_(b));
   return f;
 }
 
 inline SpectralLight filter_apply(const SpectralFilter* f, const SpectralLight* l) {
   SpectralLight r;
-  for (int k = 0; k < STOKES_NWL; ++k) r.v[k] = f->v[k] * l->v[k];
+  SPECTRAL_SET_(r, SPECTRAL_GET_(f) * SPECTRAL_GET_(l));
   return r;
 }
 
 /* The largest per-wavelength transmission (Russian roulette's measure of a filter). */
-inline float filter_max(const SpectralFilter* f) {
-  float m = 0.0f;
-  for (int k = 0; k < STOKES_NWL; ++k) m = fmax(m, f->v[k]);
-  return m;
-}
+inline float filter_max(const SpectralFilter* f) { return fmax(0.0f, lanes_max(SPECTRAL_GET_(f))); }
 
-inline void filter_scale(SpectralFilter* f, float s) {
-  for (int k = 0; k < STOKES_NWL; ++k) f->v[k] *= s;
-}
+inline void filter_scale(SpectralFilter* f, float s) { SPECTRAL_SET_(*f, SPECTRAL_GET_(f) * s); }
 
-inline void light_scale(SpectralLight* l, float s) {
-  for (int k = 0; k < STOKES_NWL; ++k) l->v[k] *= s;
-}
+inline void light_scale(SpectralLight* l, float s) { SPECTRAL_SET_(*l, SPECTRAL_GET_(l) * s); }
 
-inline int light_is_black(const SpectralLight* l) {
-  for (int k = 0; k < STOKES_NWL; ++k)
-    if (l->v[k] > 0.0f) return 0;
-  return 1;
-}
+inline int light_is_black(const SpectralLight* l) { return !lanes_any_positive(SPECTRAL_GET_(l)); }
 
-/* Pool storage: entry k of path i at i * STOKES_NWL + k (LANE of path_args.h; `pool` is
- * not needed for that layout but kept in the signatures). */
+/* Pool storage (path_args.h): a PER_LANE buffer holds lane k of entry i at i·N + k
+ * (LANE), a PER_COMPONENT buffer component c at (i·ROWS + c)·N + k (COMP). `pool` is not
+ * needed for these layouts but kept in the signatures. */
 inline SpectralFilter filter_load(global const float* buf, uint pool, int i) {
   SpectralFilter f;
-  for (int k = 0; k < STOKES_NWL; ++k) f.v[k] = buf[(size_t)i * STOKES_NWL + k];
+  SPECTRAL_SET_(f, vloadN(i, buf));
   return f;
 }
 inline void filter_store(global float* buf, uint pool, int i, const SpectralFilter* f) {
-  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)i * STOKES_NWL + k] = f->v[k];
+  vstoreN(SPECTRAL_GET_(f), i, buf);
 }
-inline void light_store(global float* buf, uint pool, int i, const SpectralLight* l) {
-  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)i * STOKES_NWL + k] = l->v[k];
-}
-inline void light_accumulate(global float* buf, uint pool, int i, const SpectralLight* l) {
-  for (int k = 0; k < STOKES_NWL; ++k) buf[(size_t)i * STOKES_NWL + k] += l->v[k];
+/* Light as component 0 (S0) of entry i of a PER_COMPONENT buffer. */
+inline void light_store_s0(global float* buf, uint pool, int i, const SpectralLight* l) {
+  vstoreN(SPECTRAL_GET_(l), (size_t)i * STOKES_ROWS, buf);
 }
 
 #endif

@@ -33,6 +33,7 @@
 #define STOKES_WAVELENGTH_H
 
 #include "config.h"
+#include "lanes.h"
 
 #define STOKES_WL_B ((float)STOKES_WL_B_PER_NM) /* 1/nm (shared/kernel_options.h) */
 #define STOKES_WL_C ((float)STOKES_WL_C_NM)     /* nm */
@@ -45,6 +46,14 @@ inline float wavelength_pdf(float lambda) {
   if (!(lambda >= (float)(STOKES_LAMBDA_MIN) && lambda <= (float)(STOKES_LAMBDA_MAX))) return 0.0f;
   const float e = exp(-2.0f * fabs(STOKES_WL_B * (lambda - STOKES_WL_C)));
   return (STOKES_WL_B / (STOKES_WL_TB - STOKES_WL_TA)) * 4.0f * e / ((1.0f + e) * (1.0f + e));
+}
+
+/* The density at every lane of a batch (0 outside the range and for NaN). */
+inline floatN wavelength_pdfN(floatN lambda) {
+  const floatN e = exp(-2.0f * fabs(STOKES_WL_B * (lambda - STOKES_WL_C)));
+  const floatN p = (STOKES_WL_B / (STOKES_WL_TB - STOKES_WL_TA)) * 4.0f * e / ((1.0f + e) * (1.0f + e));
+  const intN inside = lambda >= (float)(STOKES_LAMBDA_MIN) && lambda <= (float)(STOKES_LAMBDA_MAX);
+  return select((floatN)(0.0f), p, inside);
 }
 
 /* P(λ): 0 below the range, 1 above it. */
@@ -87,6 +96,18 @@ inline void wavelength_sample_batch(float u, int n, float* lambda, float* pdf) {
     /* sech² at λ_k = 1 − x² (exact up to the clamp at the range ends) */
     pdf[k] = a * (1.0f - x * x);
   }
+}
+
+/* The batch of STOKES_NWL lanes of wavelength_sample_batch, as vectors (the same values:
+ * the same operations lane by lane). */
+inline void wavelength_sample_batchN(float u, floatN* lambda, floatN* pdf) {
+  const float ta = STOKES_WL_TA, tb = STOKES_WL_TB;
+  const float a = STOKES_WL_B / (tb - ta);
+  const floatN uk = fmin((LANE_INDEX + u) / (float)STOKES_NWL, 1.0f);
+  const floatN x = ta + uk * (tb - ta);
+  *lambda = clamp(STOKES_WL_C + 0.5f * log((1.0f + x) / (1.0f - x)) * (1.0f / STOKES_WL_B),
+                  (float)(STOKES_LAMBDA_MIN), (float)(STOKES_LAMBDA_MAX));
+  *pdf = a * (1.0f - x * x);
 }
 
 #endif

@@ -3,6 +3,7 @@
 // with the scene and its degree staying put, and the polarisation views.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "film/polarisation_views.h"
@@ -163,6 +164,60 @@ TEST(StokesOutput, EveryPixelIsAPhysicalStokesVector) {
       polarised += c == 1 && std::sqrt(s1 * s1 + s2 * s2 + s3 * s3) > 0.05 * s0;
     }
   EXPECT_GT(polarised, 10);
+}
+
+// Recording S0..S3 must not change S0. With the polarised state off every path stays
+// plain (Fresnel unpolarised), and with the same seed each path draws the same numbers, so the S0 image with
+// Stokes output is the intensity image without it up to float rounding, pixel by pixel:
+// this sees every way the four-component layout could misplace a plain path's light
+// (emission at hits, next-event estimation at diffuse, rough conductor and rough
+// dielectric vertices, multiple bounces in a closed box).
+TEST(StokesOutput, S0WithStokesOutputIsTheIntensityImageWithoutIt) {
+  Scene s;
+  add_box(s, {-1, -1, -1}, {1, 1, 1}, add_material(s, diffuse(0.6)));  // seen from inside
+  std::reverse(s.triangles.begin(), s.triangles.end());
+  add_quad(s, {-0.3f, 0.99f, -0.3f}, {0.3f, 0.99f, -0.3f}, {0.3f, 0.99f, 0.3f}, {-0.3f, 0.99f, 0.3f},
+           add_material(s, emitter(Spectrum::constant(5.0), true)));
+  Material metal;
+  metal.type = MaterialType::kConductor;
+  metal.eta = Spectrum::constant(0.2);
+  metal.k = Spectrum::constant(3.0);
+  metal.roughness = 0.3;
+  add_sphere(s, {-0.4f, -0.6f, 0.0f}, 0.3f, 16, 8, add_material(s, metal));
+  Material glass;
+  glass.type = MaterialType::kDielectric;
+  glass.ior = 1.5;
+  glass.roughness = 0.2;
+  add_sphere(s, {0.4f, -0.6f, 0.0f}, 0.3f, 16, 8, add_material(s, glass));
+  s.camera = look_at({0, 0, 0.95f}, {0, -0.3f, 0}, 1.2f);
+  RenderSettings rs;
+  rs.width = 24;
+  rs.height = 20;
+  rs.max_depth = 6;
+  rs.seed = 3;
+  rs.polarisation = false;
+  RenderSettings rs4 = rs;
+  rs4.stokes = true;
+  Renderer plain(test_device(), s, rs), stokes(test_device(), s, rs4);
+  for (int p = 0; p < 3; ++p) {
+    plain.render_pass();
+    stokes.render_pass();
+  }
+  ASSERT_FALSE(stokes.polarised());  // every path stays plain
+  ASSERT_EQ(stokes.rows(), 4);
+  const FilmImage a = plain.film(), b = stokes.film();
+  double total = 0.0;
+  for (size_t i = 0; i < a.xyz.size(); ++i) {
+    total += a.xyz[i];
+    ASSERT_NEAR(b.xyz[i], a.xyz[i], 1e-5 * std::max(1.0f, std::fabs(a.xyz[i]))) << "XYZ value " << i;
+  }
+  for (size_t i = 0; i < a.s0.size(); ++i)
+    ASSERT_NEAR(b.s0[i], a.s0[i], 1e-5 * std::max(1.0f, std::fabs(a.s0[i]))) << "band value " << i;
+  EXPECT_GT(total, 0.0);
+  // and S1..S3 of unpolarised light are zero
+  const std::vector<float> xyz = stokes.stokes_xyz();
+  for (size_t p = 0; p < (size_t)rs.width * rs.height; ++p)
+    for (int c = 1; c < 4; ++c) ASSERT_EQ(xyz[p * 12 + c * 3 + 1], 0.0f) << "pixel " << p << " S" << c;
 }
 
 TEST(PolarisationViews, DegreeAngleAndCircularPart) {
