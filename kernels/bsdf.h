@@ -77,6 +77,26 @@ inline int material_lanes(const int family, const DeviceMaterial* m, global cons
   return family == MATERIAL_DIELECTRIC && (m->flags & MATERIAL_FLAG_SELLMEIER) != 0;
 }
 
+/* ---- diffuse -------------------------------------------------------------------- */
+/* Lambertian: f = R/π per lane on the side of the normal, cosine-weighted pdf. */
+inline void diffuse_eval(float3 wi, const float* reflectance, float* f, float* pdf) {
+  const float p = wi.z > 0.0f ? cosine_hemisphere_pdf(wi.z) : 0.0f;
+  vstoreN(wi.z > 0.0f ? vloadN(0, reflectance) * (1.0f / STOKES_PI) : (floatN)(0.0f), 0, f);
+  vstoreN((floatN)(p), 0, pdf);
+}
+inline int diffuse_sample(const float* reflectance, float u1, float u2, BsdfSample* s) {
+  s->wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), u1, u2);
+  s->wm = (float3)(0.0f, 0.0f, 1.0f);
+  s->pdf = cosine_hemisphere_pdf(s->wi.z);
+  s->delta = 0;
+  s->transmitted = 0;
+  s->kept_lane = -1;
+  const floatN r = vloadN(0, reflectance);
+  vstoreN(r, 0, s->weight); /* f·cos/pdf = R */
+  vstoreN(r, 0, s->scale);
+  return s->wi.z > 0.0f;
+}
+
 /* ---- rough conductor ------------------------------------------------------------ */
 /* The Fresnel-free part of the rough conductor BRDF, f = scale · F(wo·wm), with its
  * half vector and pdf; 0 when the pair cannot be connected. */

@@ -20,8 +20,7 @@
  * A path that is fluorescent already (a second fluorescent event on its light side) folds
  * what its light side gathered so far into the camera's radiance and composes the
  * crosstalks: C ← C · diag(a) · X / P_F (N³, and rare). */
-#include "path_args.h"
-#include "rng.h"
+#include "shade_common.h"
 #include "sample_dims.h"
 #include "sampling.h"
 #include "spectral.h"
@@ -37,13 +36,12 @@
 
 /* 1: the path goes on (queued for the next bounce); 0: it ended here. */
 inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
-  const uint depth = path_depth[path];
-  const uint flags = path_flags[path];
-  const float4 d4 = ray_d[path], h = hit[path];
-  const uint4 tri = triangles[as_int(h.w)];
-  global const DeviceMaterial* m = materials + tri.w;
-  const float3 wo_w = -d4.xyz;
-  const Vertex v = vertex_make(positions, normals, tri, h, wo_w);
+  const ShadePoint sp = shade_point(path, WAVEFRONT_ARGS);
+  const uint depth = sp.depth;
+  const uint flags = sp.flags;
+  const uint4 tri = sp.tri;
+  global const DeviceMaterial* m = materials + tri.w; /* (read in place: the fluorescence tables take a global pointer) */
+  const Vertex v = sp.v;
   const int was_fluorescent = (flags & PATH_FLAG_FLUORESCENT) != 0;
 
   float lambda[STOKES_NWL], r[STOKES_NWL];
@@ -231,12 +229,7 @@ inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
     nflags = (nflags & ~(PATH_FLAG_POLARISED | PATH_FLAG_SINGLE_WAVELENGTH)) | PATH_FLAG_FLUORESCENT |
              PATH_FLAG_DEPOLARISED;
   }
-  path_flags[path] = nflags;
-  path_prev_pdf[path] = cosine_hemisphere_pdf(wi_c.z);
-  path_depth[path] = depth + 1;
-  ray_o[path] = (float4)(offset_ray_origin(v.p, v.ng), 0.0f);
-  ray_d[path] = (float4)(wi_w, INFINITY);
-  PATH_CONTINUE(path);
+  path_continue_from(path, &sp, wi_w, gcos_c, cosine_hemisphere_pdf(wi_c.z), nflags, WAVEFRONT_ARGS);
   return 1;
 }
 

@@ -10,8 +10,7 @@
  * matrix at m (times the same Fresnel-free BSDF factor the plain state uses), and the
  * new ray carries s as its frame. Unpolarised light (emission) meets the row at the end:
  * only its first column matters. */
-#include "path_args.h"
-#include "rng.h"
+#include "shade_common.h"
 #include "sample_dims.h"
 #include "sampling.h"
 #include "spectral.h"
@@ -56,39 +55,30 @@ inline void rows_store(int path, uint pool, global float4* path_row, float4 row[
 #if STOKES_POLARISATION
 /* 1: the path goes on (queued for the next bounce); 0: it ended here. */
 inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
-  const uint depth = path_depth[path];
-  const uint flags = path_flags[path];
-  const float4 d4 = ray_d[path], h = hit[path];
-  const int prim = as_int(h.w);
-  const uint4 tri = triangles[prim];
-  const DeviceMaterial m = materials[tri.w];
-  const float3 wo_w = -d4.xyz;
-  const Vertex v = vertex_make(positions, normals, tri, h, wo_w);
-  const float3 wo = to_local(&v, wo_w);
+  const ShadePoint sp = shade_point(path, WAVEFRONT_ARGS);
+  const uint flags = sp.flags;
+  const DeviceMaterial m = sp.m;
+  const float3 wo_w = sp.wo_w, wo = sp.wo;
+  const Vertex v = sp.v;
 
-  float lambda[STOKES_NWL], pa[STOKES_NWL], pb[STOKES_NWL];
-  for (int k = 0; k < STOKES_NWL; ++k) lambda[k] = path_lambda[LANE(k, path)];
+  float pa[STOKES_NWL], pb[STOKES_NWL];
   float4 row[STOKES_ROWS][STOKES_NWL];
   float3 frame;
   rows_load(path, pool, flags, path_beta, path_row, path_frame, wo_w, row, &frame);
 
-  const int dispersive = material_lanes(family, &m, spectra, lambda, v.entering, pa, pb);
-  int single_lane = -1;
-  if (flags & PATH_FLAG_SINGLE_WAVELENGTH)
-    for (int k = 0; k < STOKES_NWL; ++k)
-      if (row[0][k].x != 0.0f) single_lane = k;
-  if (single_lane < 0 && (flags & PATH_FLAG_SINGLE_WAVELENGTH)) return 0;
+  const int dispersive = material_lanes(family, &m, spectra, sp.lambda, v.entering, pa, pb);
+  float alive[STOKES_NWL];
+  for (int k = 0; k < STOKES_NWL; ++k) alive[k] = row[0][k].x;
+  const int single_lane = single_lane_of(flags, alive);
+  if (single_lane == -2) return 0;
 
-  const uint key = rng_key(seed, path_pixel[path], path_sample[path]);
   const float alpha = m.roughness;
   const int delta_only = family != MATERIAL_DIFFUSE && alpha < SMOOTH_ALPHA;
 
   /* ---- next-event estimation: unpolarised light through the vertex's Mueller matrix ---- */
-  if (!delta_only && light_count > 0) {
+  {
     LightSample ls;
-    if (light_sample(lights, light_count, spectra, positions, triangles, v.p, lambda,
-                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_CHOICE)), rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_U)),
-                     rng_uniform(key, DIM_VERTEX(depth, DIM_LIGHT_V)), &ls)) {
+    if (!delta_only && shade_light_sample(&sp, &ls, WAVEFRONT_ARGS)) {
       const float3 wi = to_local(&v, ls.wi);
       const float gcos = dot(ls.wi, v.ng);
       float scale[STOKES_NWL], pdf_lane[STOKES_NWL];
@@ -163,22 +153,15 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
 
   /* ---- BSDF sampling: the direction as in the plain state, the weight as a matrix ---- */
   BsdfSample bs;
-  const float u1 = rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_U)), u2 = rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_V));
+  const float u1 = shade_uniform(&sp, DIM_BSDF_U), u2 = shade_uniform(&sp, DIM_BSDF_V);
   int ok;
-  if (family == MATERIAL_DIFFUSE) {
-    bs.wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), u1, u2);
-    bs.wm = (float3)(0.0f, 0.0f, 1.0f);
-    bs.pdf = cosine_hemisphere_pdf(bs.wi.z);
-    bs.delta = 0;
-    bs.transmitted = 0;
-    bs.kept_lane = -1;
-    for (int k = 0; k < STOKES_NWL; ++k) bs.scale[k] = bs.weight[k] = pa[k];
-    ok = bs.wi.z > 0.0f;
-  } else if (family == MATERIAL_CONDUCTOR)
+  if (family == MATERIAL_DIFFUSE)
+    ok = diffuse_sample(pa, u1, u2, &bs);
+  else if (family == MATERIAL_CONDUCTOR)
     ok = conductor_sample(wo, alpha, pa, pb, u1, u2, &bs);
   else
-    ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2, rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_LOBE)),
-                           rng_uniform(key, DIM_VERTEX(depth, DIM_BSDF_LANE)), &bs);
+    ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2, shade_uniform(&sp, DIM_BSDF_LOBE),
+                           shade_uniform(&sp, DIM_BSDF_LANE), &bs);
   if (!ok) return 0;
   const float3 wi_w = normalize(to_world(&v, bs.wi));
   const float gcos = dot(wi_w, v.ng);
@@ -208,22 +191,15 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   if (!(maxr > 0.0f)) return 0;
   const float eta_scale = eta_scale_after(path_eta_scale[path], bs.transmitted,
                                           pa[bs.kept_lane >= 0 ? bs.kept_lane : max(single_lane, 0)]);
-  const float rr = roulette_weight(depth, maxr, eta_scale, rng_uniform(key, DIM_VERTEX(depth, DIM_ROULETTE)));
+  const float rr = roulette_weight(sp.depth, maxr, eta_scale, shade_uniform(&sp, DIM_ROULETTE));
   if (rr == 0.0f) return 0;
   for (int c = 0; c < STOKES_ROWS; ++c)
     for (int k = 0; k < STOKES_NWL; ++k) row[c][k] *= rr;
   rows_store(path, pool, path_row, row);
   path_eta_scale[path] = eta_scale;
   path_frame[path] = (float4)(s, 0.0f);
-  uint nflags = (flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET)) | PATH_FLAG_POLARISED;
-  if (bs.delta) nflags |= PATH_FLAG_SPECULAR;
-  if (bs.kept_lane >= 0) nflags |= PATH_FLAG_SINGLE_WAVELENGTH;
-  path_flags[path] = nflags;
-  path_prev_pdf[path] = bs.pdf;
-  path_depth[path] = depth + 1;
-  ray_o[path] = (float4)(offset_ray_origin(v.p, gcos > 0.0f ? v.ng : -v.ng), 0.0f);
-  ray_d[path] = (float4)(wi_w, INFINITY);
-  PATH_CONTINUE(path);
+  path_continue_from(path, &sp, wi_w, gcos, bs.pdf, flags_after_sample(flags, bs.delta, bs.kept_lane) | PATH_FLAG_POLARISED,
+                     WAVEFRONT_ARGS);
   return 1;
 }
 

@@ -1,0 +1,84 @@
+/* What every shade kernel does around its BSDF, written once: the vertex set-up (the hit
+ * point, its material and shading frame, the path's wavelengths and random stream), the
+ * light sample of next-event estimation, and the continuation (flags, the sample's pdf for
+ * MIS at the next emitter hit, the next ray, the queue). Only the throughput algebra
+ * differs between the plain (spectral filter, shade.cl), polarised (Mueller rows + frame,
+ * shade_polarised.cl) and fluorescent (column + crosstalk, shade_fluorescent.cl) kernels;
+ * Russian roulette is roulette.h. */
+#ifndef STOKES_SHADE_COMMON_H
+#define STOKES_SHADE_COMMON_H
+
+#include "path_args.h"
+#include "rng.h"
+#include "sample_dims.h"
+#include "lights.h"
+#include "vertex.h"
+
+typedef struct {
+  uint depth, flags;
+  uint4 tri;               /* v0, v1, v2, material */
+  DeviceMaterial m;
+  float3 wo_w, wo;         /* toward where the path came from: world, local frame */
+  Vertex v;
+  uint key;                /* the path's random stream (rng.h) */
+  float lambda[STOKES_NWL];
+} ShadePoint;
+
+inline ShadePoint shade_point(int path, WAVEFRONT_PARAMS) {
+  ShadePoint s;
+  s.depth = path_depth[path];
+  s.flags = path_flags[path];
+  const float4 h = hit[path];
+  s.tri = triangles[as_int(h.w)];
+  s.m = materials[s.tri.w];
+  s.wo_w = -ray_d[path].xyz;
+  s.v = vertex_make(positions, normals, s.tri, h, s.wo_w);
+  s.wo = to_local(&s.v, s.wo_w);
+  s.key = rng_key(seed, path_pixel[path], path_sample[path]);
+  vstoreN(vloadN(path, path_lambda), 0, s.lambda);
+  return s;
+}
+
+/* The uniform number `which` (sample_dims.h) of this vertex. */
+inline float shade_uniform(const ShadePoint* s, int which) { return rng_uniform(s->key, DIM_VERTEX(s->depth, which)); }
+
+/* The lane a dispersed path still carries (PATH_FLAG_SINGLE_WAVELENGTH: the last lane with
+ * a non-zero throughput in `alive`), -1 for a path that carries every lane, -2 for a
+ * dispersed path that carries nothing any more. */
+inline int single_lane_of(uint flags, const float* alive) {
+  if (!(flags & PATH_FLAG_SINGLE_WAVELENGTH)) return -1;
+  int lane = -2;
+  for (int k = 0; k < STOKES_NWL; ++k)
+    if (alive[k] != 0.0f) lane = k;
+  return lane;
+}
+
+/* Next-event estimation's light sample from this vertex (0: none). */
+inline int shade_light_sample(const ShadePoint* s, LightSample* ls, WAVEFRONT_PARAMS) {
+  if (light_count == 0) return 0;
+  return light_sample(lights, light_count, spectra, positions, triangles, s->v.p, s->lambda,
+                      shade_uniform(s, DIM_LIGHT_CHOICE), shade_uniform(s, DIM_LIGHT_U), shade_uniform(s, DIM_LIGHT_V), ls);
+}
+
+/* The flags after a BSDF sample: the last-vertex bits replaced by this sample's. */
+inline uint flags_after_sample(uint flags, int delta, int kept_lane) {
+  uint f = flags & ~(PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET);
+  if (delta) f |= PATH_FLAG_SPECULAR;
+  if (kept_lane >= 0) f |= PATH_FLAG_SINGLE_WAVELENGTH;
+  return f;
+}
+
+/* The path goes on from this vertex along wi_w (world, unit; gcos = wi_w · ng decides the
+ * side the next ray leaves from) with `flags`, the sample's solid-angle pdf and one more
+ * bounce: queued for the next bounce. */
+inline void path_continue_from(int path, const ShadePoint* s, float3 wi_w, float gcos, float pdf, uint flags,
+                               WAVEFRONT_PARAMS) {
+  path_flags[path] = flags;
+  path_prev_pdf[path] = pdf;
+  path_depth[path] = s->depth + 1;
+  ray_o[path] = (float4)(offset_ray_origin(s->v.p, gcos > 0.0f ? s->v.ng : -s->v.ng), 0.0f);
+  ray_d[path] = (float4)(wi_w, INFINITY);
+  PATH_CONTINUE(path);
+}
+
+#endif
