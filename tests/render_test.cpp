@@ -240,6 +240,38 @@ TEST(Dielectric, NonAbsorbingSlabAtNormalIncidenceTransmitsOneMinusROverOnePlusR
   EXPECT_LT(r.se, 0.01);
 }
 
+// The same slab at n = 2.4 (diamond), where the internal reflections are resolved: the
+// light crossing both faces is (1 − R)² once, then (1 − R)² R^2j after j round trips
+// inside the slab, in all
+//   T = (1 − R)² Σ_j R^2j = (1 − R)² / (1 − R²) = (1 − R) / (1 + R) = 0.71006   (R = 0.16955),
+// 3 % above the single pass (1 − R)² = 0.68965. Each camera path ends on the emitter (1)
+// or back in the black upper half space (0), so the estimate is a Bernoulli mean; 98k
+// paths put the two predictions > 8 standard errors apart. Both the plain and the
+// polarised dielectric kernels (the slab is a Fresnel surface: polarised by default).
+TEST(Dielectric, DiamondSlabAtNormalIncidenceShowsItsInternalReflections) {
+  const double n = 2.4, R = std::pow((n - 1) / (n + 1), 2);
+  const double multiple = (1 - R) / (1 + R), single = (1 - R) * (1 - R);
+  Scene s;
+  Material glass;
+  glass.type = MaterialType::kDielectric;
+  glass.ior = n;
+  add_box(s, {-20, -20, -0.5f}, {20, 20, 0.5f}, add_material(s, glass));
+  add_quad(s, {-50, -50, -5}, {50, -50, -5}, {50, 50, -5}, {-50, 50, -5}, add_material(s, emitter(Spectrum::constant(1.0))));
+  s.camera = look_at({0, 0, 5}, {0, 0, 0}, 0.02f);  // 1° field: normal incidence (R moves by < 1e-4)
+  for (bool polarisation : {false, true}) {
+    RenderSettings rs = small(32, 32, 40);
+    rs.polarisation = polarisation;
+    PassStats st = render_passes(s, rs, 96);
+    std::vector<double> y;
+    for (int p = 0; p < 32 * 32; ++p) y.push_back(st.xyz_mean[p * 3 + 1]);
+    const RegionEstimate r = region_estimate(y);
+    ASSERT_LT(8 * r.se, multiple - single) << "too noisy to tell the two predictions apart; se " << r.se;
+    EXPECT_NEAR(r.mean, multiple, 4 * r.se) << "polarisation " << polarisation << ", se " << r.se;
+    EXPECT_GT(std::abs(r.mean - single), 4 * r.se) << "polarisation " << polarisation << ": the single pass "
+                                                   << single << " fits too, mean " << r.mean << " se " << r.se;
+  }
+}
+
 TEST(Determinism, SameSeedSameImageAndWorkGroupSizeDoesNotMatter) {
   Scene s;
   add_sphere(s, glm::vec3(0.0f), 1.0f, 16, 8, add_material(s, diffuse(0.5)));
