@@ -102,7 +102,7 @@ TEST(StokesOutput, RotatingTheSceneAboutTheViewAxisTurnsTheAngleAndKeepsTheDegre
   auto ref = mean_stokes(glass_scene(0.0), rs, 2);
   const PolarisationView v0 = polarisation_view((float)ref[0], (float)ref[1], (float)ref[2], (float)ref[3]);
   ASSERT_GT(v0.dop, 0.1) << "the reflection must be clearly polarised for the test to mean anything";
-  for (double roll : {0.0, 30.0, 75.0}) {
+  for (double roll : {30.0, 75.0, 160.0}) {  // (never 0: that would be the reference itself)
     // the image rotates with the scene: camera right/up rotate too, so the Stokes frame
     // of the image turns with it and nothing changes in the image's own frame...
     auto same = mean_stokes(glass_scene(roll), rs, 2);
