@@ -51,15 +51,12 @@ Scene mirror_scene(const Material& m, double theta) {
 using PixelStokes = std::vector<std::array<double, 3>>;
 
 PixelStokes rendered_stokes(const Scene& s, int size, int passes) {
-  ComputeDevice& dev = test_device();
-  Bvh bvh = build_bvh(s.positions, s.triangles);
-  SceneBuffers sb = upload_scene(dev, s, bvh);
   RenderSettings rs;
   rs.width = rs.height = size;
   rs.max_depth = 1;
   rs.seed = 2;
   rs.stokes = true;
-  PathTracer pt(dev, s, sb, rs);
+  Renderer pt(test_device(), s, rs);
   for (int p = 0; p < passes; ++p) pt.render_pass();
   const std::vector<float> xyz = pt.stokes_xyz();  // per pixel S0..S3, X Y Z of each
   PixelStokes out(size * size);

@@ -44,9 +44,7 @@ constexpr int kRec = 3 * kNwl + 1;
 
 const BuiltProgram& program() {
   static BuiltProgram p = [] {
-    ProgramOptions po;
-    po.defines["STOKES_NWL"] = std::to_string(kNwl);
-    return build_program(test_device(), test_kernel_path("microfacet_eval_tests.cl"), po);
+    return build_program(test_device(), test_kernel_path("microfacet_eval_tests.cl"), kernel_test_options(kNwl));
   }();
   return p;
 }
