@@ -21,25 +21,42 @@
 #include "fluorescent_state.h"
 #endif
 
-/* Adds component c of a path's radiance L_k at wavelengths λ_k to its pixel. */
-inline void film_add(uint pixel, int c, const float* lambda, const float* L, WAVEFRONT_PARAMS) {
-  const floatN lam = vloadN(0, lambda), Ln = vloadN(0, L);
+/* What the film needs of a batch's wavelengths, computed once for every Stokes component:
+ * the estimator's weight 1 / (N p(λ_k)), the band of each lane and the CIE observer. */
+typedef struct {
+  floatN inv_np, x, y, z;
+  int band[STOKES_NWL];
+} FilmLanes;
+
+inline FilmLanes film_lanes(const float* lambda, WAVEFRONT_PARAMS) {
+  FilmLanes f;
+  const floatN lam = vloadN(0, lambda);
+  f.inv_np = 1.0f / (STOKES_NWL * wavelength_pdfN(lam));
+  vstoreN(convert_intN(floor((lam - band_start) / band_step)), 0, f.band);
+  f.x = spectrum_evalN(spectra, SPECTRUM_CIE_X, lam);
+  f.y = spectrum_evalN(spectra, SPECTRUM_CIE_Y, lam);
+  f.z = spectrum_evalN(spectra, SPECTRUM_CIE_Z, lam);
+  return f;
+}
+
+/* Adds component c of a path's radiance L_k at the batch's wavelengths to its pixel. */
+inline void film_add(uint pixel, int c, const FilmLanes* fl, const float* L, WAVEFRONT_PARAMS) {
+  const floatN Ln = vloadN(0, L);
   /* lanes that carry nothing (or a non-finite value) add nothing */
   const intN live = Ln != 0.0f && isfinite(Ln);
-  const floatN w = select((floatN)(0.0f), Ln / (STOKES_NWL * wavelength_pdfN(lam)), live);
-  const intN band = convert_intN(floor((lam - band_start) / band_step));
-  int b[STOKES_NWL], on[STOKES_NWL];
+  if (!any(live)) return;
+  const floatN w = select((floatN)(0.0f), Ln * fl->inv_np, live);
+  int on[STOKES_NWL];
   float wk[STOKES_NWL];
-  vstoreN(band, 0, b);
   vstoreN(live, 0, on);
   vstoreN(w, 0, wk);
   global float* bands = film_bands + ((size_t)pixel * STOKES_ROWS + c) * band_count;
   for (int k = 0; k < STOKES_NWL; ++k)
-    if (on[k] && b[k] >= 0 && b[k] < band_count) bands[b[k]] += wk[k] / band_step;
+    if (on[k] && fl->band[k] >= 0 && fl->band[k] < band_count) bands[fl->band[k]] += wk[k] / band_step;
   const size_t o = ((size_t)pixel * STOKES_ROWS + c) * 3;
-  film_xyz[o + 0] += lanes_sum(w * spectrum_evalN(spectra, SPECTRUM_CIE_X, lam)) * inv_y_integral;
-  film_xyz[o + 1] += lanes_sum(w * spectrum_evalN(spectra, SPECTRUM_CIE_Y, lam)) * inv_y_integral;
-  film_xyz[o + 2] += lanes_sum(w * spectrum_evalN(spectra, SPECTRUM_CIE_Z, lam)) * inv_y_integral;
+  film_xyz[o + 0] += lanes_sum(w * fl->x) * inv_y_integral;
+  film_xyz[o + 1] += lanes_sum(w * fl->y) * inv_y_integral;
+  film_xyz[o + 2] += lanes_sum(w * fl->z) * inv_y_integral;
 }
 
 /* A finished path's pixel has one more sample. (Its slot, still in the finished queue, is
@@ -60,10 +77,11 @@ kernel void accumulate_film(WAVEFRONT_PARAMS) {
   }
 #endif
   float lambda[STOKES_NWL], L[STOKES_NWL];
-  for (int k = 0; k < STOKES_NWL; ++k) lambda[k] = path_lambda[LANE(k, i)];
+  vstoreN(vloadN(i, path_lambda), 0, lambda);
+  const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
   for (int c = 0; c < STOKES_ROWS; ++c) {
-    for (int k = 0; k < STOKES_NWL; ++k) L[k] = path_radiance[COMP(c, k, i)];
-    film_add(path_pixel[i], c, lambda, L, WAVEFRONT_ARGS);
+    vstoreN(vloadN((size_t)i * STOKES_ROWS + c, path_radiance), 0, L);
+    film_add(path_pixel[i], c, &fl, L, WAVEFRONT_ARGS);
   }
   sample_done(i, WAVEFRONT_ARGS);
 }
@@ -91,10 +109,11 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
     for (int j = 0; j < STOKES_NWL; ++j) s += Lx[j] != 0.0f ? row[j] * Lx[j] : 0.0f; /* (no inf · 0) */
     light_side[k] = s;
   }
+  const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
   for (int c = 0; c < STOKES_ROWS; ++c) {
     for (int k = 0; k < STOKES_NWL; ++k)
       L[k] = fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k];
-    film_add(path_pixel[i], c, lambda, L, WAVEFRONT_ARGS);
+    film_add(path_pixel[i], c, &fl, L, WAVEFRONT_ARGS);
   }
   sample_done(i, WAVEFRONT_ARGS);
 }

@@ -22,10 +22,10 @@ inline void add_emission(int path, uint flags, int row, float w, WAVEFRONT_PARAM
     vstoreN(vloadN(o, path_radiance) + vloadN(path, path_beta) * le, o, path_radiance);
     return;
   }
-  for (int k = 0; k < STOKES_NWL; ++k) {
-    const float lk = w * spectrum_eval(spectra, row, path_lambda[LANE(k, path)]);
-    for (int c = 0; c < STOKES_ROWS; ++c) path_radiance[COMP(c, k, path)] += SENSOR_FILTER_COMP(flags, c, k, path) * lk;
-  }
+  float l[STOKES_NWL]; /* a polarised path: the first column of each sensor row */
+  vstoreN(le, 0, l);
+  for (int c = 0; c < STOKES_ROWS; ++c)
+    for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
 }
 
 kernel void sort_hits(WAVEFRONT_PARAMS) {
