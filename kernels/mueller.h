@@ -157,6 +157,27 @@ inline float frame_angle(float3 x_from, float3 x_to, float3 d) {
   return atan2(dot(cross(x_from, x_to), d), dot(x_from, x_to));
 }
 
+/* R(θ) of convention 4 for the θ of frame_angle(x_from, x_to, d), from the frames'
+ * cosine and sine directly (cos 2θ = c² − s², sin 2θ = 2cs): no atan2 and no sincos, the
+ * costliest calls of a polarised vertex on CPU devices. */
+inline MuellerMatrix mueller_rotate_frame_between(float3 x_from, float3 x_to, float3 d) {
+  float c = dot(x_from, x_to), s = dot(cross(x_from, x_to), d);
+  const float n2 = c * c + s * s;
+  if (n2 > 0.0f) {
+    const float inv = rsqrt(n2);
+    c *= inv;
+    s *= inv;
+  } else {
+    c = 1.0f;
+    s = 0.0f;
+  }
+  MuellerMatrix m = mueller_identity();
+  const float c2 = c * c - s * s, s2 = 2.0f * c * s;
+  m.r[1] = (float4)(0, c2, s2, 0);
+  m.r[2] = (float4)(0, -s2, c2, 0);
+  return m;
+}
+
 /* A frame vector for direction d when nothing else defines one. */
 inline float3 frame_any(float3 d) {
   const float3 a = fabs(d.x) < 0.9f ? (float3)(1, 0, 0) : (float3)(0, 1, 0);

@@ -114,7 +114,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
       MuellerMatrix rot_shared;
       if (shared_wm && family != MATERIAL_DIFFUSE) {
         const float3 s = frame_s(to_world(&v, wm[single_lane >= 0 ? single_lane : 0]), wo_w);
-        rot_shared = mueller_rotate_frame(frame_angle(s, frame, wo_w));
+        rot_shared = mueller_rotate_frame_between(s, frame, wo_w);
       }
       for (int k = 0; k < STOKES_NWL; ++k) {
         for (int c = 0; c < STOKES_ROWS; ++c) contrib[c][k] = 0.0f;
@@ -127,7 +127,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
           continue;
         }
         MuellerMatrix rot = rot_shared;
-        if (!shared_wm) rot = mueller_rotate_frame(frame_angle(frame_s(to_world(&v, wm[k]), wo_w), frame, wo_w));
+        if (!shared_wm) rot = mueller_rotate_frame_between(frame_s(to_world(&v, wm[k]), wo_w), frame, wo_w);
         const float dm = dot(wo, wm[k]);
         /* unpolarised light: only column 0 of the Mueller matrix */
         float2 col;
@@ -169,7 +169,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float3 wm_w = normalize(to_world(&v, bs.wm));
   const float dm = dot(wo, bs.wm);
   const float3 s = family == MATERIAL_DIFFUSE ? frame_any(wi_w) : frame_s(wm_w, wo_w);
-  const MuellerMatrix rot = mueller_rotate_frame(frame_angle(s, frame, wo_w));
+  const MuellerMatrix rot = mueller_rotate_frame_between(s, frame, wo_w);
   float maxr = 0.0f;
   for (int k = 0; k < STOKES_NWL; ++k) {
     if (bs.scale[k] == 0.0f) {
@@ -243,7 +243,7 @@ kernel void shade_sheet(WAVEFRONT_PARAMS) {
     const float3 on_sheet = axis - dot(axis, ng) * ng;
     float3 xe = on_sheet - dot(on_sheet, wo_w) * wo_w;
     xe = dot(xe, xe) > 1e-12f ? normalize(xe) : frame_any(wo_w);
-    const MuellerMatrix rot = mueller_rotate_frame(frame_angle(xe, frame, wo_w));
+    const MuellerMatrix rot = mueller_rotate_frame_between(xe, frame, wo_w);
     for (int k = 0; k < STOKES_NWL; ++k) {
       const MuellerMatrix M = sheet_mueller(&m, spectra, lambda[k]);
       for (int c = 0; c < STOKES_ROWS; ++c) {
