@@ -64,6 +64,13 @@ add_executable(stokes ${STOKES_CLI_SOURCES})
 target_link_libraries(stokes PRIVATE stokes_core)
 target_compile_options(stokes PRIVATE -Wall -Wextra)
 
+# ---- install: the command, its kernels and data (found next to bin/ as share/stokes, see
+# host/common/paths.cpp) -----------------------------------------------------------------------
+include(GNUInstallDirs)
+install(TARGETS stokes RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/kernels/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stokes/kernels)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/stokes/data)
+
 # ---- benchmarks ----------------------------------------------------------------------------
 add_executable(bench_traversal bench/bench_traversal.cpp)
 target_link_libraries(bench_traversal PRIVATE stokes_core nlohmann_json::nlohmann_json)

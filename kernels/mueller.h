@@ -164,7 +164,7 @@ inline MuellerMatrix mueller_rotate_frame_between(float3 x_from, float3 x_to, fl
   float c = dot(x_from, x_to), s = dot(cross(x_from, x_to), d);
   const float n2 = c * c + s * s;
   if (n2 > 0.0f) {
-    const float inv = rsqrt(n2);
+    const float inv = 1.0f / sqrt(n2); /* (rsqrt is a slow library call on PoCL) */
     c *= inv;
     s *= inv;
   } else {
@@ -189,7 +189,7 @@ inline float3 frame_any(float3 d) {
 inline float3 frame_s(float3 n, float3 w) {
   const float3 s = cross(w, n);
   const float l2 = dot(s, s);
-  return l2 > 1e-12f ? s * rsqrt(l2) : frame_any(n);
+  return l2 > 1e-12f ? s * (1.0f / sqrt(l2)) : frame_any(n);
 }
 
 #endif
