@@ -9,6 +9,7 @@
 //
 //   bench_render [--scenes a.gltf,b.gltf] [--res WxH] [--passes K] [--device D] [--max-depth D]
 //                [--wavelengths 4,8,16] [--no-polarisation-comparison] [--pool MAX_PATHS]
+//                [--fusion auto|on|off]
 //                [--fluorescence-scene f.gltf] [--states-scene s.gltf]
 #include <nlohmann/json.hpp>
 
@@ -38,6 +39,7 @@ struct Args {
   std::vector<std::string> scenes;
   int width = 256, height = 256, passes = 8;
   size_t local_size = 0, max_pool = 0;
+  StageFusion fusion = StageFusion::kAuto;
   uint32_t max_depth = 8;
   std::string device;
   std::vector<int> wavelengths{4, 8, 16};
@@ -71,6 +73,10 @@ Args parse(int argc, char** argv) {
       a.max_depth = (uint32_t)std::atoi(next().c_str());
     } else if (s == "--local-size") {
       a.local_size = std::strtoul(next().c_str(), nullptr, 10);
+    } else if (s == "--fusion") {
+      const std::string v = next();
+      if (v != "auto" && v != "on" && v != "off") throw UsageError("--fusion wants auto, on or off");
+      a.fusion = v == "on" ? StageFusion::kFused : v == "off" ? StageFusion::kSeparate : StageFusion::kAuto;
     } else if (s == "--pool") {
       a.max_pool = std::strtoul(next().c_str(), nullptr, 10);
     } else if (s == "--wavelengths") {
@@ -100,6 +106,7 @@ RunSettings settings_of(const Args& a) {
   r.max_depth = a.max_depth;
   r.local_size = a.local_size;
   r.max_pool = a.max_pool;
+  r.fusion = a.fusion;
   return r;
 }
 

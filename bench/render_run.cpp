@@ -39,6 +39,7 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
   rs.wavelengths = nwl;
   rs.local_size = args.local_size;
   rs.max_pool = args.max_pool;
+  rs.fusion = args.fusion;
   Renderer pt(device, scene, rs);
   pt.render_pass();  // warm-up: first-launch costs stay out of the timing
   const RenderCounters c0 = pt.counters();
@@ -109,6 +110,7 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
                                      ? (double)(c.working_items - c0.working_items) / (c.launched_items - c0.launched_items)
                                      : 0.0},
           {"pool_size", pt.tracer().pool_size()},
+          {"fused_extend_sort", pt.tracer().fused()},
           {"bounces_per_pass", bounces / args.passes},
           {"band_variance_per_sample", mean_var},
           {"relative_noise", mean_value > 0 ? std::sqrt(mean_var) / mean_value : 0.0},

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "device/device.h"
+#include "render/integrator.h"
 #include "scene/scene.h"
 
 namespace stokes::bench {
@@ -18,7 +19,8 @@ struct RunSettings {
   int width = 256, height = 256, passes = 8;
   uint32_t max_depth = 8;
   size_t local_size = 0;
-  size_t max_pool = 0;  // path slots at most (0: the renderer's default)
+  size_t max_pool = 0;
+  StageFusion fusion = StageFusion::kAuto;  // path slots at most (0: the renderer's default)
 };
 
 struct RunOptions {

@@ -12,6 +12,7 @@
 #include "spectrum_table.h"
 #include "lights.h"
 #include "sampling.h"
+#include "bvh_traversal.h"
 
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
@@ -28,14 +29,11 @@ inline void add_emission(int path, uint flags, int row, float w, WAVEFRONT_PARAM
     for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
 }
 
-kernel void sort_hits(WAVEFRONT_PARAMS) {
-  const int i = get_global_id(0);
-  if (i >= queue_counts[QUEUE_RAY]) return;
-  const int path = RAY_QUEUE_IN[i];
+/* Sorts one path whose hit (`h`, also in hit[path]) is known. */
+inline void sort_path(int path, float4 h, WAVEFRONT_PARAMS) {
   const uint depth = path_depth[path];
   const uint flags = path_flags[path];
   const int unweighted = depth == 0 || (flags & (PATH_FLAG_SPECULAR | PATH_FLAG_THROUGH_SHEET));
-  const float4 h = hit[path];
   const int prim = as_int(h.w);
   const float3 d = ray_d[path].xyz;
 #if STOKES_STATE_STATS
@@ -94,4 +92,25 @@ kernel void sort_hits(WAVEFRONT_PARAMS) {
     queue = m.type == MATERIAL_CONDUCTOR ? SHADE_CONDUCTOR : SHADE_DIELECTRIC;
   }
   SHADE_QUEUE(queue)[atomic_inc(&queue_counts[QUEUE_SHADE + queue])] = path;
+}
+
+kernel void sort_hits(WAVEFRONT_PARAMS) {
+  const int i = get_global_id(0);
+  if (i >= queue_counts[QUEUE_RAY]) return;
+  const int path = RAY_QUEUE_IN[i];
+  sort_path(path, hit[path], WAVEFRONT_ARGS);
+}
+
+/* extend and sort in one work-item (the host's choice on CPU devices: the path's ray,
+ * hit and state stay in the core's caches between the two). */
+kernel void extend_and_sort(WAVEFRONT_PARAMS) {
+  const int i = get_global_id(0);
+  if (i >= queue_counts[QUEUE_RAY]) return;
+  const int path = RAY_QUEUE_IN[i];
+  const float4 o = ray_o[path];
+  const float4 d = ray_d[path];
+  const Hit r = bvh_closest_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w);
+  const float4 h = (float4)(r.t, r.u, r.v, as_float(r.prim));
+  hit[path] = h;
+  sort_path(path, h, WAVEFRONT_ARGS);
 }

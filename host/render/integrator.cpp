@@ -90,9 +90,15 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
   auto stage = [&](const char* file, const char* kernel, size_t max_local = 0) {
     return Stage(device, programs_, file, kernel, b, launcher_, max_local);
   };
+  fused_ = settings.fusion == StageFusion::kFused ||
+           (settings.fusion == StageFusion::kAuto && device.info().type == "CPU");
   generate_ = stage("generate.cl", "generate_camera_rays");
-  extend_ = stage("extend.cl", "extend_closest_hit");
-  sort_ = stage("sort.cl", "sort_hits");
+  if (fused_) {
+    extend_and_sort_ = stage("sort.cl", "extend_and_sort");
+  } else {
+    extend_ = stage("extend.cl", "extend_closest_hit");
+    sort_ = stage("sort.cl", "sort_hits");
+  }
   for (const ShadeKernel& s : kShadeKernels)
     if (needed(s.when, config_, scene.tables))
       shade_[s.queue] = stage(s.file, s.kernel, s.queue == SHADE_FLUORESCENT ? kFluorescentMaxLocal : 0);
@@ -107,7 +113,7 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
   // with every count zero, so that rendering times hold no compilation.
   const auto t0 = std::chrono::steady_clock::now();
   device.write(pool_.queue_counts, control_.data(), control_.size() * sizeof(cl_int), "the queue counters");
-  for (Stage* s : {&generate_, &extend_, &sort_, &connect_, &accumulate_, &accumulate_fluo_})
+  for (Stage* s : {&generate_, &extend_, &sort_, &extend_and_sort_, &connect_, &accumulate_, &accumulate_fluo_})
     if (s->built()) s->launch(launcher_, 1);
   for (Stage& s : shade_)
     if (s.built()) s.launch(launcher_, 1);
@@ -174,8 +180,12 @@ void PathTracer::render_pass() {
     } else {
       free_top -= gen - recycled;
     }
-    extend_.launch(launcher_, rays);
-    sort_.launch(launcher_, rays);
+    if (fused_) {
+      extend_and_sort_.launch(launcher_, rays);
+    } else {
+      extend_.launch(launcher_, rays);
+      sort_.launch(launcher_, rays);
+    }
     read_counts();  // the shade queues (and the fluorescent paths accumulate_film queued)
     if (accumulate_fluo_.built()) counters_.working_items += (uint64_t)counts_[QUEUE_FLUO];
     uint64_t shaded = 0;
@@ -190,7 +200,7 @@ void PathTracer::render_pass() {
     connect_.launch(launcher_, shaded);  // at most one shadow ray per shaded path
     read_counts();
     for (int s = 0; s < 4; ++s) counters_.state_paths[s] += (uint64_t)counts_[QUEUE_STATE + s];
-    counters_.working_items += gen + 2ull * rays + shaded + (uint64_t)counts_[QUEUE_SHADOW];
+    counters_.working_items += gen + (fused_ ? 1ull : 2ull) * rays + shaded + (uint64_t)counts_[QUEUE_SHADOW];
     counters_.camera_rays += gen;
     counters_.bounce_rays += live;
     counters_.shadow_rays += (uint64_t)counts_[QUEUE_SHADOW];

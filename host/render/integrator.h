@@ -24,6 +24,11 @@
 
 namespace stokes {
 
+// Whether stages that follow each other run as one kernel: on a CPU device a path's data
+// stays in the core's caches from one to the next (measured: docs/performance.md); on a
+// GPU separate kernels keep each one's registers and divergence low.
+enum class StageFusion { kAuto, kSeparate, kFused };
+
 struct RenderSettings {
   int width = 512, height = 512;
   uint32_t max_depth = 8;   // scattering events along a path; 0 = emitters seen directly only
@@ -38,6 +43,7 @@ struct RenderSettings {
   bool fluorescence = true;  // the fluorescent path state, where the scene has fluorescent
                              // materials; false: they reflect their elastic part only (diffuse)
   bool state_stats = false;  // count the paths of each state per bounce (RenderCounters::state_paths)
+  StageFusion fusion = StageFusion::kAuto;  // kAuto: fused on CPU devices
   bool polarisation = true;  // the polarised path state, where the scene has polarising parts;
                              // false: the non-polarising renderer (unpolarised Fresnel,
                              // polarizers as grey filters, retarders/rotators transparent)
@@ -80,6 +86,7 @@ class PathTracer {
   int rows() const { return config_.rows; }
   bool polarised() const { return config_.polarisation; }  // the polarised state is built and running
   bool fluorescent() const { return config_.fluorescence; }  // the fluorescent state is built and running
+  bool fused() const { return fused_; }  // extend and sort run as one kernel
   const KernelConfig& config() const { return config_; }
 
  private:
@@ -93,10 +100,11 @@ class PathTracer {
   DeviceFilm& film_;
   ProgramSet programs_;
   Launcher launcher_;
-  Stage generate_, extend_, sort_, connect_, accumulate_, accumulate_fluo_;
+  Stage generate_, extend_, sort_, extend_and_sort_, connect_, accumulate_, accumulate_fluo_;
   Stage shade_[QUEUE_SHADE_COUNT];
   std::vector<cl_int> control_, counts_;  // the counter block as written / as read
   std::vector<cl_int> free_stack_;        // the free slot stack of a pass's start
+  bool fused_ = false;
   double build_ms_ = 0.0;
   uint64_t launched_base_ = 0;  // launcher_.launched_items() after the warm-up
   uint32_t passes_ = 0;
