@@ -295,6 +295,16 @@ TEST(Determinism, SameSeedSameImageAndWorkGroupSizeDoesNotMatter) {
   other.seed = 2;
   PassStats d = render_passes(s, other, 2);
   EXPECT_NE(0, std::memcmp(a.last.xyz.data(), d.last.xyz.data(), a.last.xyz.size() * sizeof(float)));
+  // extend and sort as one kernel (the CPU default) or two (the GPU default): the same
+  // arithmetic per path, so the same image bit for bit
+  for (StageFusion f : {StageFusion::kFused, StageFusion::kSeparate}) {
+    RenderSettings r3 = rs;
+    r3.fusion = f;
+    PassStats e = render_passes(s, r3, 2);
+    EXPECT_EQ(0, std::memcmp(a.last.xyz.data(), e.last.xyz.data(), a.last.xyz.size() * sizeof(float)))
+        << (f == StageFusion::kFused ? "fused" : "separate");
+    EXPECT_EQ(0, std::memcmp(a.last.s0.data(), e.last.s0.data(), a.last.s0.size() * sizeof(float)));
+  }
 }
 
 }  // namespace
