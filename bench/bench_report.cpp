@@ -126,6 +126,27 @@ json build_times(const DeviceInfo& info, const RunSettings& rs) {
   return out;
 }
 
+// The sections of the existing report that other tools write (between "<!-- NAME:begin -->"
+// and "<!-- NAME:end -->", e.g. the peer benchmark's), carried over into the new one.
+std::string kept_sections(const std::string& md_path) {
+  std::ifstream in(md_path);
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string text = all.str();
+  std::string kept;
+  for (size_t at = text.find("<!-- "); at != std::string::npos; at = text.find("<!-- ", at + 1)) {
+    const size_t name_end = text.find(":begin -->", at);
+    if (name_end == std::string::npos || text.find('\n', at) < name_end) continue;
+    const std::string name = text.substr(at + 5, name_end - at - 5);
+    const std::string end_marker = "<!-- " + name + ":end -->";
+    const size_t end = text.find(end_marker, name_end);
+    if (end == std::string::npos) continue;
+    kept += "\n" + text.substr(at, end + end_marker.size() - at) + "\n";
+    at = end;
+  }
+  return kept;
+}
+
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
@@ -325,7 +346,7 @@ int run(int argc, char** argv) {
 
   fs::create_directories(fs::path(json_path).parent_path());
   std::ofstream(json_path) << r.dump(1) << "\n";
-  std::ofstream(md_path) << markdown(r);
+  std::ofstream(md_path) << markdown(r) << kept_sections(md_path);
   std::cerr << "bench_report: wrote " << json_path << " and " << md_path << "\n";
   std::cout << r["targets"].dump(1) << "\n";
   return 0;
