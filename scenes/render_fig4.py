@@ -45,8 +45,8 @@ def render(stokes, scene, flt, exposure, res, spp, out_exr):
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit("render_fig4: %s failed (%d):\n%s" % (" ".join(cmd), r.returncode, r.stderr))
-    # "<scene>: WxH, N spp, 12.3 s rendering (14.0 s total), ..."
-    m = re.search(r"([0-9.]+) s rendering \(([0-9.]+) s total\)", r.stdout + r.stderr)
+    # "<scene>: WxH, N spp, 12.3 s rendering (14.0 s total, 0.4 s building kernels), ..."
+    m = re.search(r"([0-9.]+) s rendering \(([0-9.]+) s total[^)]*\)", r.stdout + r.stderr)
     if not m:
         sys.exit("render_fig4: cannot read the render time from: " + r.stdout + r.stderr)
     return float(m.group(1)), float(m.group(2))

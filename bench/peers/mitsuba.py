@@ -520,11 +520,11 @@ def mitsuba_scene_dict(mi, scene, width, height, spp, depth, polarised):
 
 def parse_stokes_summary(stdout):
     """stokes render's summary line -> {"render_s", "total_s", "width", "height", "spp"}.
-    'cornell.gltf: 256x256, 64 spp, 3.21 s rendering (5.10 s total), 1.31 Msamples/s, ...'
+    'cornell.gltf: 256x256, 64 spp, 3.21 s rendering (5.10 s total, 0.40 s building kernels), 1.31 Msamples/s, ...'
     (host/cli/cmd_render.cpp). A change of that format is one edit here."""
     m = None
     for line in stdout.splitlines():
-        m = re.search(r": (\d+)x(\d+), (\d+) spp, ([\d.]+) s rendering \(([\d.]+) s total\)", line) or m
+        m = re.search(r": (\d+)x(\d+), (\d+) spp, ([\d.]+) s rendering \(([\d.]+) s total[^)]*\)", line) or m
     if m is None:
         raise RuntimeError("no summary line in stokes' output:\n" + stdout)
     w, h, spp, rs, ts = m.groups()

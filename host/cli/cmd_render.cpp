@@ -163,8 +163,11 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (g_interrupted)
     std::fprintf(stderr, "stokes: interrupted after %u of %ld samples per pixel; wrote what was done\n",
                  renderer.samples_per_pixel(), spp);
-  std::printf("%s: %dx%d, %u spp, %.2f s rendering (%.2f s total), %.2f Msamples/s, %.2f Mrays/s -> %s, %s\n",
+  // rendering only: the kernels were built and compiled for their launches before the clock
+  std::printf("%s: %dx%d, %u spp, %.2f s rendering (%.2f s total, %.2f s building kernels), %.2f Msamples/s, "
+              "%.2f Mrays/s -> %s, %s\n",
               scene_path.filename().c_str(), rs.width, rs.height, renderer.samples_per_pixel(), render_s, total_s,
+              renderer.build_ms() * 1e-3,
               render_s > 0 ? c.samples / render_s * 1e-6 : 0.0, render_s > 0 ? c.rays() / render_s * 1e-6 : 0.0,
               out.c_str(), png.c_str());
   return g_interrupted ? 130 : 0;
