@@ -98,7 +98,7 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
       L[STOKES_NWL];
   for (int k = 0; k < STOKES_NWL; ++k) {
     lx[k] = path_lambda[LANE(k, i)];
-    Lx[k] = path_radiance[LANE(k, i)];
+    Lx[k] = path_radiance[COMP(0, k, i)];
   }
   crosstalk_weights(pool, i, flags, crosstalk, w);
   for (int k = 0; k < STOKES_NWL; ++k) {

@@ -45,11 +45,9 @@
 /* Entry (i, j) of path p's crosstalk (PER_CROSSTALK). */
 #define CROSSTALK(i, j, p) (((size_t)(p) * STOKES_NWL + (i)) * STOKES_NWL + (j))
 
-/* The path's throughput as seen by the sensor's intensity: beta for plain paths, the
- * first component of the Mueller row for polarised ones. */
-#define SENSOR_FILTER_LANE(flags, k, i) \
-  (((flags) & PATH_FLAG_POLARISED) ? path_row[LANE(k, i)].x : path_beta[LANE(k, i)])
-/* ... and for Stokes component c: a plain path records unpolarised light in S0 only. */
+/* The path's throughput as seen by Stokes component c of the sensor: beta for a plain
+ * path (which records unpolarised light in S0 only), the first entry of its Mueller row c
+ * for a polarised one. */
 #define SENSOR_FILTER_COMP(flags, c, k, i)                                   \
   (((flags) & PATH_FLAG_POLARISED) ? path_row[COMP(c, k, i)].x              \
                                    : ((c) == 0 ? path_beta[LANE(k, i)] : 0.0f))

@@ -198,7 +198,7 @@ inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
         crosstalk_load_row(pool, path, flags, i, lambda, kold, fluorescence_table, materials, fluo_lambda, crosstalk,
                            fluo_material, Crow);
         float s = 0.0f;
-        for (int k = 0; k < STOKES_NWL; ++k) s += Crow[k] * path_radiance[LANE(k, path)];
+        for (int k = 0; k < STOKES_NWL; ++k) s += Crow[k] * path_radiance[COMP(0, k, path)];
         const float Ai = fluo_column[COMP(0, i, path)];
         for (int c = 0; c < STOKES_ROWS; ++c) fluo_radiance[COMP(c, i, path)] += fluo_column[COMP(c, i, path)] * s;
         for (int j = 0; j < STOKES_NWL; ++j) {

@@ -80,7 +80,7 @@ inline void sort_path(int path, float4 h, WAVEFRONT_PARAMS) {
     queue = SHADE_DIFFUSE;
     if (STOKES_POLARISATION && (flags & PATH_FLAG_POLARISED)) {
       if (STOKES_ROWS == 1 && STOKES_DEPOLARISED_RETURN) {
-        for (int k = 0; k < STOKES_NWL; ++k) path_beta[LANE(k, path)] = path_row[LANE(k, path)].x;
+        for (int k = 0; k < STOKES_NWL; ++k) path_beta[LANE(k, path)] = path_row[COMP(0, k, path)].x;
         path_flags[path] = flags & ~PATH_FLAG_POLARISED;
       } else {
         queue = SHADE_POL_DIFFUSE; /* four rows cannot fold into one throughput */
