@@ -197,8 +197,10 @@ constexpr int kDeterminismPasses = 3;
 void expect_same_film(const Scene& scene, const RenderSettings& reference, const std::vector<RenderSettings>& others) {
   const RenderRun ref = render(scene, reference, kDeterminismPasses);
   double level = 0;
-  for (float v : ref.film.xyz) level += v;
+  size_t nonfinite = 0;
+  for (float v : ref.film.xyz) std::isfinite(v) ? (void)(level += v) : (void)++nonfinite;
   ASSERT_GT(level, 0.0) << "the reference film is black";
+  EXPECT_EQ(nonfinite, 0u) << describe(reference) << ": non-finite XYZ values in the reference film";
   for (const RenderSettings& rs : others) {
     const RenderRun run = render(scene, rs, kDeterminismPasses);
     const std::vector<std::string> diffs = film_differences(ref, run);
