@@ -79,6 +79,9 @@ add_executable(bench_render bench/bench_render.cpp)
 target_link_libraries(bench_render PRIVATE stokes_bench)
 add_executable(bench_report bench/bench_report.cpp)
 target_link_libraries(bench_report PRIVATE stokes_bench)
+# two stokes EXR images, channel by channel: mean difference against its standard error
+add_executable(compare_renders bench/compare_renders.cpp)
+target_link_libraries(compare_renders PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
 
 # ---- tests ---------------------------------------------------------------------------------
 include(CTest)
