@@ -133,9 +133,16 @@ TEST_P(EveryKernelCompiles, UnderEveryConfiguration) {
 
   const auto t0 = std::chrono::steady_clock::now();
   int compiled = 0;
+  int option_free = 0;
   for (const fs::path& file : files) {
     const std::string source = assemble_kernel_source(file);
-    for (const KernelConfig& c : all) {
+    // A source that names none of the options (fresnel_table.cl) cannot depend on their
+    // values: one configuration compiles it.
+    const bool names_an_option =
+        std::any_of(kernel_option_names().begin(), kernel_option_names().end(),
+                    [&](const std::string& name) { return source.find(name) != std::string::npos; });
+    option_free += !names_an_option;
+    for (const KernelConfig& c : names_an_option ? all : std::vector<KernelConfig>{all.front()}) {
       const std::string options = c.program_options().build_options();
       const CompileResult r = front_end_compile(source, options);
       EXPECT_TRUE(r.ok) << file.string() << " does not compile under " << describe(c) << "\n  options: " << options
@@ -145,8 +152,11 @@ TEST_P(EveryKernelCompiles, UnderEveryConfiguration) {
     }
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("[ timing   ] %d front-end compiles (%zu files x %zu configurations, N=%d) in %.1f s\n", compiled,
-              files.size(), all.size(), n, s);
+  std::printf("[ timing   ] %d front-end compiles (%zu files x %zu configurations, %d file(s) naming no option "
+              "once; N=%d) in %.1f s\n",
+              compiled, files.size(), all.size(), option_free, n, s);
+  // every stage names the options (kernels/config.h); only fresnel_table.cl does not
+  EXPECT_LE(option_free, 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Wavelengths, EveryKernelCompiles, ::testing::Values(4, 8, 16),
