@@ -6,9 +6,10 @@
 //   * a kernel built without one of the options fails, naming the option (config.h's
 //     #error guards: there are no silent defaults);
 //   * the option list, the guards and KernelConfig::validate() agree.
-// The compile test runs the OpenCL front end only (clCompileProgram: preprocessing,
-// parsing and type checking of the one assembled source, no code generation or
-// work-group compilation), which is what a broken option combination breaks.
+// The compile test runs the OpenCL front end only (clCompileProgram with the host's options
+// and -cl-opt-disable: preprocessing, parsing and type checking of the one assembled
+// source, no optimisation, linking or work-group compilation), which is what a broken
+// option combination breaks.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -142,8 +143,11 @@ TEST_P(EveryKernelCompiles, UnderEveryConfiguration) {
         std::any_of(kernel_option_names().begin(), kernel_option_names().end(),
                     [&](const std::string& name) { return source.find(name) != std::string::npos; });
     option_free += !names_an_option;
+    // -cl-opt-disable halves the time of a compile: the front end's diagnostics do not
+    // depend on the optimisation (nothing tests __OPTIMIZE__), only the passes after it do
+    ASSERT_EQ(source.find("__OPTIMIZE__"), std::string::npos) << file;
     for (const KernelConfig& c : names_an_option ? all : std::vector<KernelConfig>{all.front()}) {
-      const std::string options = c.program_options().build_options();
+      const std::string options = c.program_options().build_options() + " -cl-opt-disable";
       const CompileResult r = front_end_compile(source, options);
       EXPECT_TRUE(r.ok) << file.string() << " does not compile under " << describe(c) << "\n  options: " << options
                         << "\n  compiler log:\n"
