@@ -1,8 +1,8 @@
 // The kernel options (kernels/shared/kernel_options.h, host/device/kernel_config.h,
 // kernels/config.h):
 //   * every kernel source under kernels/ compiles under every configuration the host can
-//     produce (KernelConfig::all_combinations()), so a broken combination fails here and
-//     not first in a user's render;
+//     produce (KernelConfig::all_combinations(), and the state-statistics variant), so a
+//     broken combination fails here and not first in a user's render;
 //   * a kernel built without one of the options fails, naming the option (config.h's
 //     #error guards: there are no silent defaults);
 //   * the option list, the guards and KernelConfig::validate() agree.
@@ -22,6 +22,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/error.h"
@@ -107,30 +108,33 @@ class QuietStderr {
   int saved_ = -1;
 };
 
-// The configurations of all_combinations() with `wavelengths` per path.
-std::vector<KernelConfig> combinations_with(int wavelengths) {
+// The configurations of all_combinations() with `wavelengths` per path and `rows` Stokes rows.
+std::vector<KernelConfig> combinations_with(int wavelengths, int rows) {
   std::vector<KernelConfig> out;
   for (const KernelConfig& c : KernelConfig::all_combinations())
-    if (c.wavelengths == wavelengths) out.push_back(c);
+    if (c.wavelengths == wavelengths && c.rows == rows) out.push_back(c);
   return out;
 }
 
 // ---- a. every kernel source under every configuration --------------------------------------
 
-class EveryKernelCompiles : public ::testing::TestWithParam<int> {};
+// One case per wavelength count and number of Stokes rows (six of about equal cost, so that
+// ctest -j spreads them).
+class EveryKernelCompiles : public ::testing::TestWithParam<std::tuple<int, int>> {};
 
 TEST_P(EveryKernelCompiles, UnderEveryConfiguration) {
-  const int n = GetParam();
+  const auto [n, rows] = GetParam();
   const std::vector<fs::path> files = kernel_sources();
   ASSERT_GE(files.size(), 9u) << "kernel_dir() = " << kernel_dir() << " holds too few .cl files";
-  const std::vector<KernelConfig> configs = combinations_with(n);
-  // all_combinations(): pol 0: fluo × rows (4); pol 1: fluo × rows × return (8)
-  ASSERT_EQ(configs.size(), 12u);
-  // the state-statistics variant too (the benchmarks' path-state counts), once per N
-  KernelConfig stats = configs.front();
-  stats.state_stats = true;
+  const std::vector<KernelConfig> configs = combinations_with(n, rows);
+  // all_combinations() per N and rows: pol 0: fluo (2); pol 1: fluo × return (4)
+  ASSERT_EQ(configs.size(), 6u);
   std::vector<KernelConfig> all = configs;
-  all.push_back(stats);
+  if (rows == 1) {  // the state-statistics variant too (the benchmarks' path-state counts), once per N
+    KernelConfig stats = configs.front();
+    stats.state_stats = true;
+    all.push_back(stats);
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   int compiled = 0;
@@ -143,6 +147,7 @@ TEST_P(EveryKernelCompiles, UnderEveryConfiguration) {
         std::any_of(kernel_option_names().begin(), kernel_option_names().end(),
                     [&](const std::string& name) { return source.find(name) != std::string::npos; });
     option_free += !names_an_option;
+    if (!names_an_option && rows != 1) continue;  // (compiled in the rows = 1 case)
     // -cl-opt-disable halves the time of a compile: the front end's diagnostics do not
     // depend on the optimisation (nothing tests __OPTIMIZE__), only the passes after it do
     ASSERT_EQ(source.find("__OPTIMIZE__"), std::string::npos) << file;
@@ -157,14 +162,18 @@ TEST_P(EveryKernelCompiles, UnderEveryConfiguration) {
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("[ timing   ] %d front-end compiles (%zu files x %zu configurations, %d file(s) naming no option "
-              "once; N=%d) in %.1f s\n",
-              compiled, files.size(), all.size(), option_free, n, s);
+              "once per N; N=%d, rows=%d) in %.1f s\n",
+              compiled, files.size(), all.size(), option_free, n, rows, s);
   // every stage names the options (kernels/config.h); only fresnel_table.cl does not
   EXPECT_LE(option_free, 1);
 }
 
-INSTANTIATE_TEST_SUITE_P(Wavelengths, EveryKernelCompiles, ::testing::Values(4, 8, 16),
-                         [](const ::testing::TestParamInfo<int>& i) { return "N" + std::to_string(i.param); });
+INSTANTIATE_TEST_SUITE_P(Configurations, EveryKernelCompiles,
+                         ::testing::Combine(::testing::Values(4, 8, 16), ::testing::Values(1, 4)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, int>>& i) {
+                           return "N" + std::to_string(std::get<0>(i.param)) + "_rows" +
+                                  std::to_string(std::get<1>(i.param));
+                         });
 
 // all_combinations() is what the comment in kernel_config.h says: N × polarisation ×
 // fluorescence × rows × depolarised return (the return only with polarisation), each valid
