@@ -614,6 +614,18 @@ TEST(Frames, FrameAngleIsTheRotationAboutTheDirection) {
     EXPECT_TRUE(near(rotated, expected[i], 1e-5 * scale)) << "Stokes vector re-expressed via frame_angle, case " << i;
   }
   EXPECT_NEAR(v[0].s[0], kPi / 2, 1e-6) << "d = z, x_from = x, x_to = y: +90 deg";
+  // the same re-expression by mueller_rotate_frame_between (no angle: the frames' cosine
+  // and sine), as the polarised shade kernels use it
+  cl::Buffer rot = dev.buffer(total * sizeof(cl_float4), "rotated");
+  cl::Kernel kr = make_kernel(program(), "frame_rotation_eval");
+  set_args(kr, (cl_int)total, a, b, c, s, rot);
+  launch(kr, total);
+  const std::vector<cl_float4> r = dev.download<cl_float4>(rot, total, "rotated");
+  for (size_t i = 0; i < n; ++i) {
+    const Vec4 got = {r[i].s[0], r[i].s[1], r[i].s[2], r[i].s[3]};
+    const double scale = std::max(1.0, expected[i][0]);
+    EXPECT_TRUE(near(got, expected[i], 1e-5 * scale)) << "Stokes vector re-expressed via mueller_rotate_frame_between, case " << i;
+  }
 }
 
 // ================================================================ complex.h

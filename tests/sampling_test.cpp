@@ -264,6 +264,41 @@ TEST(PowerHeuristic, WeightsAreBetaTwoAndRobust) {
     EXPECT_NEAR(w[i], cases[i].expected, 1e-6) << "power_heuristic(" << cases[i].pf << ", " << cases[i].pg << ")";
 }
 
+// The lanes as vectors (kernels/lanes.h: what generate, accumulate and the shade kernels
+// compute with) give what the scalar routines give, lane by lane: the wavelength batch to
+// float rounding of the same operations, the density at any wavelength, and the MIS
+// weight including its special cases (zero, infinite and NaN densities).
+TEST(Lanes, VectorRoutinesMatchTheScalarOnes) {
+  ComputeDevice& dev = test_device();
+  const int count = 4096;
+  cl::Kernel k = make_kernel(program(), "lanes_wavelengths");
+  cl::Buffer out = out_buffer<float>(3 * count, "differences");
+  set_args(k, (cl_uint)11, (cl_int)count, out);
+  launch(k, count);
+  const std::vector<float> d = dev.download<float>(out, 3 * count, "differences");
+  float dl = 0, dp = 0, dx = 0;
+  for (int i = 0; i < count; ++i) {
+    dl = std::max(dl, d[3 * i]);
+    dp = std::max(dp, d[3 * i + 1]);
+    dx = std::max(dx, d[3 * i + 2]);
+  }
+  EXPECT_LE(dl, 1e-4f) << "wavelengths (nm)";  // a few ulp of 830 nm
+  EXPECT_LE(dp, 1e-5f) << "batch pdfs (relative)";
+  EXPECT_LE(dx, 1e-5f) << "wavelength_pdfN (relative)";
+
+  std::vector<cl_float2> in;
+  for (float pf : {0.0f, 1e-30f, 0.5f, 1.0f, 3.0f, 1e30f, INFINITY, NAN})
+    for (float pg : {1e-20f, 0.1f, 1.0f, 7.0f, 1e25f}) in.push_back({{pf, pg}});
+  cl::Buffer inb = dev.upload(in, "densities");
+  cl::Buffer ok = out_buffer<float>(in.size(), "agreement");
+  cl::Kernel h = make_kernel(program(), "lanes_power_heuristic");
+  set_args(h, (cl_int)in.size(), inb, ok);
+  launch(h, in.size());
+  const std::vector<float> agree = dev.download<float>(ok, in.size(), "agreement");
+  for (size_t i = 0; i < in.size(); ++i)
+    EXPECT_EQ(agree[i], 1.0f) << "power_heuristicN(" << in[i].s[0] << ", " << in[i].s[1] << " · (1..N))";
+}
+
 // ---------------------------------------------------------------- wavelengths
 
 constexpr double kLambdaMin = 360.0, kLambdaMax = 830.0;

@@ -1,7 +1,6 @@
 #include "render/integrator.h"
 
 #include <algorithm>
-#include <numeric>
 
 #include "common/error.h"
 

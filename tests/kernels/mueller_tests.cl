@@ -125,3 +125,13 @@ kernel void fresnel_eval(int n, global const float4* in, global float4* out) {
   out[4 * i + 2] = (float4)(f.cos_t, 0.0f, 0.0f);
   out[4 * i + 3] = fresnel_reflection_terms(in[i].x, eta);
 }
+
+/* out[i] = mueller_rotate_frame_between(x_from, x_to, d) · s: the rotation the polarised
+ * shade kernels apply, built from the frames' cosine and sine without an angle. */
+kernel void frame_rotation_eval(int n, global const float4* x_from, global const float4* x_to,
+                                global const float4* d, global const float4* s, global float4* out) {
+  const int i = get_global_id(0);
+  if (i >= n) return;
+  const MuellerMatrix m = mueller_rotate_frame_between(x_from[i].xyz, x_to[i].xyz, d[i].xyz);
+  out[i] = (float4)(dot(m.r[0], s[i]), dot(m.r[1], s[i]), dot(m.r[2], s[i]), dot(m.r[3], s[i]));
+}

@@ -147,3 +147,50 @@ kernel void power_heuristic_eval(int n, global const float2* p, global float* ou
   if (i >= n) return;
   out[i] = power_heuristic(p[i].x, p[i].y);
 }
+
+/* ---- the batch as vectors (lanes.h) against the scalar routines, lane by lane ---- */
+
+/* Item i: out[3i] = max over lanes of |λ_vector − λ_scalar| of batch i's wavelengths,
+ * out[3i+1] the same for their pdfs (relative), out[3i+2] for wavelength_pdfN at arbitrary
+ * wavelengths (some outside the range) against wavelength_pdf (relative). */
+kernel void lanes_wavelengths(uint seed, int count, global float* out) {
+  const int i = get_global_id(0);
+  if (i >= count) return;
+  const uint key = rng_key(seed, (uint)i, 0u);
+  float l[STOKES_NWL], p[STOKES_NWL], lv[STOKES_NWL], pv[STOKES_NWL], x[STOKES_NWL], px[STOKES_NWL];
+  wavelength_sample_batch(rng_uniform(key, 0u), STOKES_NWL, l, p);
+  floatN ln, pn;
+  wavelength_sample_batchN(rng_uniform(key, 0u), &ln, &pn);
+  vstoreN(ln, 0, lv);
+  vstoreN(pn, 0, pv);
+  for (int k = 0; k < STOKES_NWL; ++k) x[k] = 340.0f + 510.0f * rng_uniform(key, 1u + (uint)k);
+  vstoreN(wavelength_pdfN(vloadN(0, x)), 0, px);
+  float dl = 0.0f, dp = 0.0f, dx = 0.0f;
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    dl = fmax(dl, fabs(lv[k] - l[k]));
+    dp = fmax(dp, fabs(pv[k] - p[k]) / p[k]);
+    const float s = wavelength_pdf(x[k]);
+    dx = fmax(dx, s > 0.0f ? fabs(px[k] - s) / s : fabs(px[k]));
+  }
+  out[3 * i] = dl;
+  out[3 * i + 1] = dp;
+  out[3 * i + 2] = dx;
+}
+
+/* Item i: the power heuristic of pf = p[i].x against the batch pg = p[i].y · (1, 2, ...) with
+ * some lanes 0, infinite or NaN, vector against scalar: out[i] = 1 when every lane agrees
+ * (to 1e-6 relative, NaN-free), else 0. */
+kernel void lanes_power_heuristic(int n, global const float2* p, global float* out) {
+  const int i = get_global_id(0);
+  if (i >= n) return;
+  float pg[STOKES_NWL], w[STOKES_NWL];
+  for (int k = 0; k < STOKES_NWL; ++k)
+    pg[k] = k == 1 ? 0.0f : k == 2 ? INFINITY : k == 3 ? NAN : p[i].y * (float)(k + 1);
+  vstoreN(power_heuristicN(p[i].x, vloadN(0, pg)), 0, w);
+  int ok = 1;
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    const float s = power_heuristic(p[i].x, pg[k]);
+    ok &= !isnan(w[k]) && fabs(w[k] - s) <= 1e-6f * fmax(1.0f, fabs(s));
+  }
+  out[i] = ok ? 1.0f : 0.0f;
+}
