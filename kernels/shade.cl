@@ -94,14 +94,6 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   return 1;
 }
 
-#define SHADE_KERNEL(name, family, queue)                               \
-  kernel void name(WAVEFRONT_PARAMS) {                                  \
-    const int i = get_global_id(0);                                     \
-    if (i >= queue_counts[QUEUE_SHADE + queue]) return;                 \
-    const int path = SHADE_QUEUE(queue)[i];                             \
-    if (!shade_vertex(family, path, WAVEFRONT_ARGS)) PATH_FINISH(path); \
-  }
-
-SHADE_KERNEL(shade_diffuse, MATERIAL_DIFFUSE, SHADE_DIFFUSE)
-SHADE_KERNEL(shade_conductor, MATERIAL_CONDUCTOR, SHADE_CONDUCTOR)
-SHADE_KERNEL(shade_dielectric, MATERIAL_DIELECTRIC, SHADE_DIELECTRIC)
+SHADE_QUEUE_KERNEL(shade_diffuse, shade_vertex, MATERIAL_DIFFUSE, SHADE_DIFFUSE)
+SHADE_QUEUE_KERNEL(shade_conductor, shade_vertex, MATERIAL_CONDUCTOR, SHADE_CONDUCTOR)
+SHADE_QUEUE_KERNEL(shade_dielectric, shade_vertex, MATERIAL_DIELECTRIC, SHADE_DIELECTRIC)

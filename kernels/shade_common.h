@@ -81,4 +81,14 @@ inline void path_continue_from(int path, const ShadePoint* s, float3 wi_w, float
   PATH_CONTINUE(path);
 }
 
+/* A shade kernel: every entry of shade queue `queue` through `vertex(family, path, ...)`,
+ * which returns 1 when the path goes on; a path that does not is finished. */
+#define SHADE_QUEUE_KERNEL(name, vertex, family, queue)           \
+  kernel void name(WAVEFRONT_PARAMS) {                            \
+    const int i = get_global_id(0);                               \
+    if (i >= queue_counts[QUEUE_SHADE + queue]) return;           \
+    const int path = SHADE_QUEUE(queue)[i];                       \
+    if (!vertex(family, path, WAVEFRONT_ARGS)) PATH_FINISH(path); \
+  }
+
 #endif

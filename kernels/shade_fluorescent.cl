@@ -35,7 +35,8 @@
 #define LOBE_MIN 0.1f /* each lobe that can contribute is chosen at least this often */
 
 /* 1: the path goes on (queued for the next bounce); 0: it ended here. */
-inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
+inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: one family */, int path,
+                                    WAVEFRONT_PARAMS) {
   const ShadePoint sp = shade_point(path, WAVEFRONT_ARGS);
   const uint depth = sp.depth;
   const uint flags = sp.flags;
@@ -233,9 +234,4 @@ inline int shade_fluorescent_vertex(int path, WAVEFRONT_PARAMS) {
   return 1;
 }
 
-kernel void shade_fluorescent(WAVEFRONT_PARAMS) {
-  const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_SHADE + SHADE_FLUORESCENT]) return;
-  const int path = SHADE_QUEUE(SHADE_FLUORESCENT)[q];
-  if (!shade_fluorescent_vertex(path, WAVEFRONT_ARGS)) PATH_FINISH(path);
-}
+SHADE_QUEUE_KERNEL(shade_fluorescent, shade_fluorescent_vertex, MATERIAL_FLUORESCENT, SHADE_FLUORESCENT)

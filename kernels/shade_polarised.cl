@@ -203,17 +203,9 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   return 1;
 }
 
-#define SHADE_POL_KERNEL(name, family, queue)                          \
-  kernel void name(WAVEFRONT_PARAMS) {                                 \
-    const int i = get_global_id(0);                                    \
-    if (i >= queue_counts[QUEUE_SHADE + queue]) return;                \
-    const int path = SHADE_QUEUE(queue)[i];                            \
-    if (!shade_pol_vertex(family, path, WAVEFRONT_ARGS)) PATH_FINISH(path); \
-  }
-
-SHADE_POL_KERNEL(shade_pol_conductor, MATERIAL_CONDUCTOR, SHADE_POL_CONDUCTOR)
-SHADE_POL_KERNEL(shade_pol_dielectric, MATERIAL_DIELECTRIC, SHADE_POL_DIELECTRIC)
-SHADE_POL_KERNEL(shade_pol_diffuse, MATERIAL_DIFFUSE, SHADE_POL_DIFFUSE)
+SHADE_QUEUE_KERNEL(shade_pol_conductor, shade_pol_vertex, MATERIAL_CONDUCTOR, SHADE_POL_CONDUCTOR)
+SHADE_QUEUE_KERNEL(shade_pol_dielectric, shade_pol_vertex, MATERIAL_DIELECTRIC, SHADE_POL_DIELECTRIC)
+SHADE_QUEUE_KERNEL(shade_pol_diffuse, shade_pol_vertex, MATERIAL_DIFFUSE, SHADE_POL_DIFFUSE)
 #endif
 
 /* Sheets: the ray goes straight on, its light filtered by the element. The element's

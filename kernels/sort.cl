@@ -12,7 +12,7 @@
 #include "spectrum_table.h"
 #include "lights.h"
 #include "sampling.h"
-#include "bvh_traversal.h"
+#include "extend.h"
 
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
@@ -107,10 +107,5 @@ kernel void extend_and_sort(WAVEFRONT_PARAMS) {
   const int i = get_global_id(0);
   if (i >= queue_counts[QUEUE_RAY]) return;
   const int path = RAY_QUEUE_IN[i];
-  const float4 o = ray_o[path];
-  const float4 d = ray_d[path];
-  const Hit r = bvh_closest_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w);
-  const float4 h = (float4)(r.t, r.u, r.v, as_float(r.prim));
-  hit[path] = h;
-  sort_path(path, h, WAVEFRONT_ARGS);
+  sort_path(path, extend_path(path, WAVEFRONT_ARGS), WAVEFRONT_ARGS);
 }
