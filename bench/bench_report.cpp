@@ -346,7 +346,8 @@ int run(int argc, char** argv) {
 
   fs::create_directories(fs::path(json_path).parent_path());
   std::ofstream(json_path) << r.dump(1) << "\n";
-  std::ofstream(md_path) << markdown(r) << kept_sections(md_path);
+  const std::string kept = kept_sections(md_path);  // read before the file is truncated
+  std::ofstream(md_path) << markdown(r) << kept;
   std::cerr << "bench_report: wrote " << json_path << " and " << md_path << "\n";
   std::cout << r["targets"].dump(1) << "\n";
   return 0;
