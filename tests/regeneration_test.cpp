@@ -81,6 +81,7 @@ RenderSettings settings(size_t max_pool, size_t local_size, bool stokes = false)
   rs.max_depth = 8;
   rs.seed = 12345;
   rs.max_pool = max_pool;
+  rs.schedule = PassSchedule::kRegeneration;  // (the CPU default is pool-sized chunks)
   rs.local_size = local_size;
   rs.stokes = stokes;
   return rs;

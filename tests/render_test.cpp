@@ -305,6 +305,17 @@ TEST(Determinism, SameSeedSameImageAndWorkGroupSizeDoesNotMatter) {
         << (f == StageFusion::kFused ? "fused" : "separate");
     EXPECT_EQ(0, std::memcmp(a.last.s0.data(), e.last.s0.data(), a.last.s0.size() * sizeof(float)));
   }
+  // a pool smaller than the image, run as pool-sized chunks (the CPU default) or with
+  // regeneration (the GPU default): each pixel still gets its samples in pass order
+  for (PassSchedule p : {PassSchedule::kChunks, PassSchedule::kRegeneration}) {
+    RenderSettings r4 = rs;
+    r4.max_pool = 100;
+    r4.schedule = p;
+    PassStats e = render_passes(s, r4, 2);
+    EXPECT_EQ(0, std::memcmp(a.last.xyz.data(), e.last.xyz.data(), a.last.xyz.size() * sizeof(float)))
+        << (p == PassSchedule::kChunks ? "chunks" : "regeneration");
+    EXPECT_EQ(0, std::memcmp(a.last.s0.data(), e.last.s0.data(), a.last.s0.size() * sizeof(float)));
+  }
 }
 
 }  // namespace

@@ -38,13 +38,15 @@ bool needed(BuiltWhen w, const KernelConfig& c, const SceneTables& t) {
 // PoCL runs a whole group's private arrays on one stack.
 constexpr size_t kFluorescentMaxLocal = 32;
 
-// The pool holds at most max_pool paths (by default 2^18: enough to keep any device busy,
-// small enough that regeneration keeps it full over a pass), at most one per pixel, and
-// at most what fits in a quarter of the device's memory; never below 4096 paths (an
-// allocation failure then names the buffer).
+// The pool holds at most max_pool paths (by default 2^15 on a CPU, where a few megabytes of
+// path state stay in the caches, and 2^18 elsewhere: enough to keep a GPU busy, small
+// enough that regeneration keeps it full over a pass), at most one per pixel, and at most
+// what fits in a quarter of the device's memory; never below 4096 paths (an allocation
+// failure then names the buffer).
 size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, const KernelConfig& c) {
   if (s.width <= 0 || s.height <= 0) throw UsageError("the image size must be positive");
-  const size_t max_pool = s.max_pool ? s.max_pool : (size_t(1) << 18);
+  const bool cpu = device.info().type == "CPU";
+  const size_t max_pool = s.max_pool ? s.max_pool : (size_t(1) << (cpu ? 15 : 18));
   size_t pool = std::min((size_t)s.width * s.height, max_pool);
   const size_t per_path = PathPool::bytes_per_path(c.wavelengths, c.polarisation, c.rows, c.fluorescence);
   const uint64_t mem = device.info().global_memory;
@@ -89,8 +91,9 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
   auto stage = [&](const char* file, const char* kernel, size_t max_local = 0) {
     return Stage(device, programs_, file, kernel, b, launcher_, max_local);
   };
-  fused_ = settings.fusion == StageFusion::kFused ||
-           (settings.fusion == StageFusion::kAuto && device.info().type == "CPU");
+  const bool cpu = device.info().type == "CPU";
+  fused_ = settings.fusion == StageFusion::kFused || (settings.fusion == StageFusion::kAuto && cpu);
+  chunked_ = settings.schedule == PassSchedule::kChunks || (settings.schedule == PassSchedule::kAuto && cpu);
   generate_ = stage("generate.cl", "generate_camera_rays");
   if (fused_) {
     extend_and_sort_ = stage("sort.cl", "extend_and_sort");
@@ -140,19 +143,33 @@ void PathTracer::read_counts() {
 
 void PathTracer::render_pass() {
   const uint32_t npix = (uint32_t)settings_.width * settings_.height;
-  // The pool is empty between passes: every slot on the free stack, in order.
+  if (chunked_) {
+    for (uint32_t first = 0; first < npix; first += (uint32_t)pool_.size)
+      run_pixels(first, std::min<uint32_t>((uint32_t)pool_.size, npix - first));
+  } else {
+    run_pixels(0, npix);
+  }
+  launcher_.sync();
+  counters_.launched_items = launcher_.launched_items() - launched_base_;
+  ++passes_;
+  counters_.samples += npix;
+}
+
+void PathTracer::run_pixels(uint32_t first, uint32_t count) {
+  const uint32_t end = first + count;
+  // The pool is empty between runs: every slot on the free stack, in order.
   device_.write(pool_.free_queue, free_stack_.data(), free_stack_.size() * sizeof(cl_int), "the free slot stack");
-  // A pass that fits in the pool runs without regeneration, and its paths go to the film at
+  // A run that fits in the pool runs without regeneration, and its paths go to the film at
   // its end, in slot order = pixel order (the film swept in memory order); otherwise the
   // paths that ended are added every bounce, before their slots take new camera rays.
-  const bool whole_pass = npix <= pool_.size;
+  const bool whole_pass = count <= pool_.size;
   uint32_t free_top = (uint32_t)pool_.size;  // slots on the free stack
   uint32_t recycled = 0;    // slots of the paths that ended last bounce (finished queue)
-  uint32_t next_pixel = 0;  // the first pixel of this pass not started yet
+  uint32_t next_pixel = first;  // the first pixel of this run not started yet
   uint32_t live = 0;        // paths going on into this bounce
   int parity = 0;
   for (;;) {
-    const uint32_t gen = std::min(recycled + free_top, npix - next_pixel);
+    const uint32_t gen = std::min(recycled + free_top, end - next_pixel);
     const uint32_t rays = live + gen;
     std::fill(control_.begin(), control_.end(), 0);
     control_[QUEUE_RAY] = (cl_int)rays;
@@ -162,7 +179,7 @@ void PathTracer::render_pass() {
     control_[QUEUE_GEN_COUNT] = (cl_int)gen;
     control_[QUEUE_GEN_PIXEL] = (cl_int)next_pixel;
     control_[QUEUE_GEN_SAMPLE] = (cl_int)passes_;
-    const uint32_t accumulate = whole_pass ? (rays == 0 ? npix : 0) : recycled;
+    const uint32_t accumulate = whole_pass ? (rays == 0 ? count : 0) : recycled;
     control_[QUEUE_ACCUMULATE] = (cl_int)accumulate;
     control_[QUEUE_ACCUMULATE_SLOTS] = whole_pass ? 1 : 0;
     write_control();
@@ -210,10 +227,6 @@ void PathTracer::render_pass() {
     next_pixel += gen;
     parity ^= 1;
   }
-  launcher_.sync();
-  counters_.launched_items = launcher_.launched_items() - launched_base_;
-  ++passes_;
-  counters_.samples += npix;
 }
 
 }  // namespace stokes

@@ -29,6 +29,15 @@ namespace stokes {
 // GPU separate kernels keep each one's registers and divergence low.
 enum class StageFusion { kAuto, kSeparate, kFused };
 
+// How a pass that is larger than the pool goes through it. kRegeneration: every bounce the
+// slots of the paths that ended take the pass's next pixels, so the pool stays full (what a
+// GPU needs to stay busy); the film is added to every bounce, in the order paths end.
+// kChunks: the pass runs as pool-sized chunks of pixels, each drained before the next, and
+// each added to the film at its end in pixel order; on a CPU the pool is then small enough
+// to stay in the caches (launches are sized to their queues, so a draining pool costs no
+// idle work-items there). Both give the same image bit for bit.
+enum class PassSchedule { kAuto, kChunks, kRegeneration };
+
 struct RenderSettings {
   int width = 512, height = 512;
   uint32_t max_depth = 8;   // scattering events along a path; 0 = emitters seen directly only
@@ -36,7 +45,7 @@ struct RenderSettings {
   int wavelengths = 8;      // N of the batch: 4, 8 or 16
   BandLayout bands;         // film bands
   size_t local_size = 0;    // OpenCL work-group size; 0 = 64
-  size_t max_pool = 0;      // path slots at most; 0 = the device's default (pool_size_for)
+  size_t max_pool = 0;      // path slots at most; 0 = the device's default (2^15 on CPUs, 2^18 else)
   bool stokes = false;       // record S0..S3 (four Mueller rows per polarised path)
   bool depolarised_return = true;  // diffuse returns a polarised path to the plain state
                                    // (1 row only; false keeps it polarised, to measure it)
@@ -44,6 +53,7 @@ struct RenderSettings {
                              // materials; false: they reflect their elastic part only (diffuse)
   bool state_stats = false;  // count the paths of each state per bounce (RenderCounters::state_paths)
   StageFusion fusion = StageFusion::kAuto;  // kAuto: fused on CPU devices
+  PassSchedule schedule = PassSchedule::kAuto;  // kAuto: chunks on CPU devices
   bool polarisation = true;  // the polarised path state, where the scene has polarising parts;
                              // false: the non-polarising renderer (unpolarised Fresnel,
                              // polarizers as grey filters, retarders/rotators transparent)
@@ -87,9 +97,11 @@ class PathTracer {
   bool polarised() const { return config_.polarisation; }  // the polarised state is built and running
   bool fluorescent() const { return config_.fluorescence; }  // the fluorescent state is built and running
   bool fused() const { return fused_; }  // extend and sort run as one kernel
+  bool chunked() const { return chunked_; }  // passes run in pool-sized chunks (no regeneration)
   const KernelConfig& config() const { return config_; }
 
  private:
+  void run_pixels(uint32_t first, uint32_t count);  // one sample for each of these pixels
   void write_control();
   void read_counts();
 
@@ -105,6 +117,7 @@ class PathTracer {
   std::vector<cl_int> control_, counts_;  // the counter block as written / as read
   std::vector<cl_int> free_stack_;        // the free slot stack of a pass's start
   bool fused_ = false;
+  bool chunked_ = false;
   double build_ms_ = 0.0;
   uint64_t launched_base_ = 0;  // launcher_.launched_items() after the warm-up
   uint32_t passes_ = 0;
