@@ -133,9 +133,8 @@ inline float light_sample_at(const LightSample* ls, global const float* spectra,
  * of the light when gcos > 0) and returns its slot in the shadow queue. The ray runs from
  * the offset origin to just short of the light point, so neither end can hit the surface
  * it lies on. */
-inline int shadow_ray_push(const LightSample* ls, float3 p, float3 ng, float gcos, int path,
-                           global int* queue_counts, global float4* shadow_o, global float4* shadow_d,
-                           global int* shadow_path) {
+/* The shadow ray itself: origin xyz (w = tmin 0) and direction xyz (w = tmax). */
+inline void shadow_ray_make(const LightSample* ls, float3 p, float3 ng, float gcos, float4* o, float4* d) {
   const float3 origin = offset_ray_origin(p, gcos > 0.0f ? ng : -ng);
   float3 dir = ls->wi;
   float tmax = INFINITY;
@@ -145,9 +144,18 @@ inline int shadow_ray_push(const LightSample* ls, float3 p, float3 ng, float gco
     dir = to / tmax;
     tmax *= 1.0f - 1e-4f;
   }
+  *o = (float4)(origin, 0.0f);
+  *d = (float4)(dir, tmax);
+}
+
+inline int shadow_ray_push(const LightSample* ls, float3 p, float3 ng, float gcos, int path,
+                           global int* queue_counts, global float4* shadow_o, global float4* shadow_d,
+                           global int* shadow_path) {
+  float4 o, d;
+  shadow_ray_make(ls, p, ng, gcos, &o, &d);
   const int s = atomic_inc(&queue_counts[QUEUE_SHADOW]);
-  shadow_o[s] = (float4)(origin, 0.0f);
-  shadow_d[s] = (float4)(dir, tmax);
+  shadow_o[s] = o;
+  shadow_d[s] = d;
   shadow_path[s] = path;
   return s;
 }

@@ -10,6 +10,7 @@
 #include "spectral.h"
 #include "bsdf.h"
 #include "roulette.h"
+#include "bvh_traversal.h"
 
 /* 1: the path goes on (queued for the next bounce); 0: it ended here. */
 inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
@@ -52,10 +53,20 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
     const SpectralFilter through = filter_compose(&beta, &vertex);
     const SpectralLight contrib = filter_apply(&through, &ls.Le);
     if (!light_is_black(&contrib)) {
+#if STOKES_INLINE_SHADOW
+      /* traced here, not queued for connect: unoccluded light goes to S0 of the radiance */
+      float4 so, sd;
+      shadow_ray_make(&ls, v.p, v.ng, gcos, &so, &sd);
+      if (!bvh_any_hit(bvh_nodes, bvh_packs, so.xyz, sd.xyz, so.w, sd.w)) {
+        const size_t o = (size_t)path * STOKES_ROWS;
+        vstoreN(vloadN(o, path_radiance) + vloadN(0, contrib.v), o, path_radiance);
+      }
+#else
       const int s = shadow_ray_push(&ls, v.p, v.ng, gcos, path, queue_counts, shadow_o, shadow_d, shadow_path);
       light_store_s0(shadow_contrib, pool, s, &contrib);
       for (int c = 1; c < STOKES_ROWS; ++c) /* unpolarised light through a plain path: S0 only */
         for (int k = 0; k < STOKES_NWL; ++k) shadow_contrib[COMP(c, k, s)] = 0.0f;
+#endif
     }
   }
 

@@ -295,7 +295,8 @@ TEST(Determinism, SameSeedSameImageAndWorkGroupSizeDoesNotMatter) {
   other.seed = 2;
   PassStats d = render_passes(s, other, 2);
   EXPECT_NE(0, std::memcmp(a.last.xyz.data(), d.last.xyz.data(), a.last.xyz.size() * sizeof(float)));
-  // extend and sort as one kernel (the CPU default) or two (the GPU default): the same
+  // extend and sort as one kernel and the plain shadow rays traced in shade (the CPU
+  // default), or the separate stages and the shadow queue (the GPU default): the same
   // arithmetic per path, so the same image bit for bit
   for (StageFusion f : {StageFusion::kFused, StageFusion::kSeparate}) {
     RenderSettings r3 = rs;

@@ -56,7 +56,7 @@ size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, const
 
 }  // namespace
 
-KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scene) {
+KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scene, bool fused) {
   KernelConfig c;
   c.wavelengths = s.wavelengths;
   c.rows = s.stokes ? 4 : 1;
@@ -65,6 +65,7 @@ KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scen
   c.depolarised_return = s.depolarised_return;
   c.state_stats = s.state_stats;
   c.bvh_stack_size = scene.stack_size;
+  c.inline_shadow = fused;
   c.validate();
   return c;
 }
@@ -73,7 +74,9 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
                        const RenderSettings& settings, DeviceFilm& film)
     : device_(device),
       settings_(settings),
-      config_(kernel_config_for(settings, scene)),
+      fused_(settings.fusion == StageFusion::kFused ||
+             (settings.fusion == StageFusion::kAuto && device.info().type == "CPU")),
+      config_(kernel_config_for(settings, scene, fused_)),
       pool_(device, pool_size_for(settings, device, config_), config_.wavelengths, config_.polarisation, config_.rows,
             config_.fluorescence),
       film_(film),
@@ -92,7 +95,6 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
     return Stage(device, programs_, file, kernel, b, launcher_, max_local);
   };
   const bool cpu = device.info().type == "CPU";
-  fused_ = settings.fusion == StageFusion::kFused || (settings.fusion == StageFusion::kAuto && cpu);
   chunked_ = settings.schedule == PassSchedule::kChunks || (settings.schedule == PassSchedule::kAuto && cpu);
   generate_ = stage("generate.cl", "generate_camera_rays");
   if (fused_) {
@@ -204,22 +206,23 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count) {
     }
     read_counts();  // the shade queues (and the fluorescent paths accumulate_film queued)
     if (accumulate_fluo_.built()) counters_.working_items += (uint64_t)counts_[QUEUE_FLUO];
-    uint64_t shaded = 0;
-    for (int f = 0; f < QUEUE_SHADE_COUNT; ++f) {
-      const uint32_t n = (uint32_t)counts_[QUEUE_SHADE + f];
+    uint64_t shaded = 0, queued = 0;  // shaded paths; those whose shadow ray goes to connect
+    for (const ShadeKernel& k : kShadeKernels) {
+      const uint32_t n = (uint32_t)counts_[QUEUE_SHADE + k.queue];
       if (n == 0) continue;
-      if (!shade_[f].built()) throw std::logic_error("sort queued paths for a shade kernel that was not built");
-      shade_[f].launch(launcher_, n);
+      if (!shade_[k.queue].built()) throw std::logic_error("sort queued paths for a shade kernel that was not built");
+      shade_[k.queue].launch(launcher_, n);
       shaded += n;
-      counters_.shade_paths[f] += n;
+      if (!(config_.inline_shadow && std::string(k.file) == "shade.cl")) queued += n;  // (shade.cl traces its own)
+      counters_.shade_paths[k.queue] += n;
     }
-    connect_.launch(launcher_, shaded);  // at most one shadow ray per shaded path
+    connect_.launch(launcher_, queued);  // at most one shadow ray per shaded path
     read_counts();
     for (int s = 0; s < 4; ++s) counters_.state_paths[s] += (uint64_t)counts_[QUEUE_STATE + s];
     counters_.working_items += gen + (fused_ ? 1ull : 2ull) * rays + shaded + (uint64_t)counts_[QUEUE_SHADOW];
     counters_.camera_rays += gen;
     counters_.bounce_rays += live;
-    counters_.shadow_rays += (uint64_t)counts_[QUEUE_SHADOW];
+    counters_.shadow_rays += (uint64_t)counts_[QUEUE_SHADOW];  // (those traced in shade are not counted)
     counters_.bounces++;
     counters_.occupancy_sum += (double)rays / pool_.size;
     live = (uint32_t)counts_[QUEUE_NEXT];

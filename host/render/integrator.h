@@ -24,9 +24,10 @@
 
 namespace stokes {
 
-// Whether stages that follow each other run as one kernel: on a CPU device a path's data
-// stays in the core's caches from one to the next (measured: docs/performance.md); on a
-// GPU separate kernels keep each one's registers and divergence low.
+// Whether stages that follow each other run as one kernel (extend and sort; the plain shade
+// kernels and their shadow rays): on a CPU device a path's data stays in the core's caches
+// from one to the next, and no shadow queue is written (measured: docs/performance.md); on
+// a GPU separate kernels keep each one's registers and divergence low.
 enum class StageFusion { kAuto, kSeparate, kFused };
 
 // How a pass that is larger than the pool goes through it. kRegeneration: every bounce the
@@ -76,7 +77,8 @@ struct RenderCounters {
 };
 
 // The kernel configuration a scene and settings need (which path states run).
-KernelConfig kernel_config_for(const RenderSettings& settings, const SceneBuffers& scene);
+// `fused`: the stages run fused (RenderSettings::fusion resolved for the device).
+KernelConfig kernel_config_for(const RenderSettings& settings, const SceneBuffers& scene, bool fused);
 
 class PathTracer {
  public:
@@ -96,7 +98,7 @@ class PathTracer {
   int rows() const { return config_.rows; }
   bool polarised() const { return config_.polarisation; }  // the polarised state is built and running
   bool fluorescent() const { return config_.fluorescence; }  // the fluorescent state is built and running
-  bool fused() const { return fused_; }  // extend and sort run as one kernel
+  bool fused() const { return fused_; }  // extend+sort one kernel, plain shadow rays traced in shade
   bool chunked() const { return chunked_; }  // passes run in pool-sized chunks (no regeneration)
   const KernelConfig& config() const { return config_; }
 
@@ -107,6 +109,7 @@ class PathTracer {
 
   ComputeDevice& device_;
   RenderSettings settings_;
+  bool fused_;
   KernelConfig config_;
   PathPool pool_;
   DeviceFilm& film_;
@@ -116,7 +119,6 @@ class PathTracer {
   Stage shade_[QUEUE_SHADE_COUNT];
   std::vector<cl_int> control_, counts_;  // the counter block as written / as read
   std::vector<cl_int> free_stack_;        // the free slot stack of a pass's start
-  bool fused_ = false;
   bool chunked_ = false;
   double build_ms_ = 0.0;
   uint64_t launched_base_ = 0;  // launcher_.launched_items() after the warm-up
