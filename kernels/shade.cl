@@ -1,6 +1,7 @@
 /* Wavefront stage 4, shade (plain path state): one kernel per material family over its
  * queue from the sort stage. Each path vertex does next-event estimation (a light
- * sample, MIS-weighted, queued as a shadow ray with its contribution), samples the
+ * sample, MIS-weighted, queued as a shadow ray with its contribution for connect, or on
+ * CPU devices traced here: STOKES_INLINE_SHADOW), samples the
  * BSDF for the next ray, applies Russian roulette and queues the path for extension.
  * The skeleton is shade_common.h; the family is a literal constant, so the compiler
  * keeps only that family's code in each kernel. The throughput is a spectral filter. */
