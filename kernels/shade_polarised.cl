@@ -20,6 +20,7 @@
 #include "vertex.h"
 #include "mueller.h"
 #include "fresnel_polarised.h"
+#include "fresnel_lanes.h"
 #include "sheets.h"
 #include "roulette.h"
 
@@ -170,6 +171,16 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float dm = dot(wo, bs.wm);
   const float3 s = family == MATERIAL_DIFFUSE ? frame_any(wi_w) : frame_s(wm_w, wo_w);
   const MuellerMatrix rot = mueller_rotate_frame_between(s, frame, wo_w);
+  /* the reflection amplitudes of every lane at once (one microfacet, one angle) */
+  float rs_re[STOKES_NWL], rs_im[STOKES_NWL], rp_re[STOKES_NWL], rp_im[STOKES_NWL];
+  if (family != MATERIAL_DIFFUSE && !bs.transmitted) {
+    cfloatN rsN, rpN;
+    fresnel_reflection_amplitudesN(dm, vloadN(0, pa), vloadN(0, pb), &rsN, &rpN);
+    vstoreN(rsN.re, 0, rs_re);
+    vstoreN(rsN.im, 0, rs_im);
+    vstoreN(rpN.re, 0, rp_re);
+    vstoreN(rpN.im, 0, rp_im);
+  }
   float maxr = 0.0f;
   for (int k = 0; k < STOKES_NWL; ++k) {
     if (bs.scale[k] == 0.0f) {
@@ -180,7 +191,8 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
       for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = (float4)(row[c][k].x * bs.scale[k], 0.0f, 0.0f, 0.0f);
     } else {
       const MuellerMatrix M = bs.transmitted ? mueller_fresnel_transmission(dm, pa[k])
-                                             : mueller_fresnel_reflection(dm, (cfloat)(pa[k], pb[k]));
+                                             : mueller_from_amplitudes((cfloat)(rs_re[k], rs_im[k]),
+                                                                       (cfloat)(rp_re[k], rp_im[k]), 1.0f);
       for (int c = 0; c < STOKES_ROWS; ++c) {
         const float4 rs = row_times_matrix(row[c][k], &rot);
         row[c][k] = row_times_matrix(rs, &M) * bs.scale[k];

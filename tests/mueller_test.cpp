@@ -628,6 +628,29 @@ TEST(Frames, FrameAngleIsTheRotationAboutTheDirection) {
   }
 }
 
+// fresnel_lanes.h: the reflection amplitudes of a whole batch as vectors (what the polarised
+// shade kernels use) equal the scalar ones lane by lane, for conductors, dielectrics seen
+// from outside and inside (total internal reflection), normal and grazing incidence.
+TEST(FresnelLanes, BatchAmplitudesEqualTheScalarOnes) {
+  std::vector<cl_float4> in;
+  for (float c : {1.0f, 0.9f, 0.5f, 0.2f, 0.01f, 0.0f})
+    for (cl_float4 m : {cl_float4{{0, 0.2f, 3.0f, 0.05f}}, cl_float4{{0, 1.5f, 0.0f, 0.01f}},
+                        cl_float4{{0, 0.6667f, 0.0f, 0.02f}}, cl_float4{{0, 2.4f, 0.1f, 0.0f}},
+                        cl_float4{{0, 0.05f, 5.0f, 0.1f}}}) {
+      m.s[0] = c;
+      in.push_back(m);
+    }
+  ComputeDevice& dev = test_device();
+  cl::Buffer inb = dev.upload(in, "batches"), out = dev.buffer(in.size() * sizeof(float), "differences");
+  cl::Kernel k = make_kernel(program(), "fresnel_lanes_eval");
+  set_args(k, (cl_int)in.size(), inb, out);
+  launch(k, in.size());
+  const std::vector<float> d = dev.download<float>(out, in.size(), "differences");
+  for (size_t i = 0; i < in.size(); ++i)
+    EXPECT_LE(d[i], 2e-6f) << "cos " << in[i].s[0] << ", n " << in[i].s[1] << " + lane · " << in[i].s[3] << ", k "
+                           << in[i].s[2];
+}
+
 // ================================================================ complex.h
 
 struct ComplexOut {

@@ -5,6 +5,7 @@
 #include "complex.h"
 #include "mueller.h"
 #include "fresnel_polarised.h"
+#include "fresnel_lanes.h"
 
 /* ---- Mueller matrices ---- */
 
@@ -134,4 +135,33 @@ kernel void frame_rotation_eval(int n, global const float4* x_from, global const
   if (i >= n) return;
   const MuellerMatrix m = mueller_rotate_frame_between(x_from[i].xyz, x_to[i].xyz, d[i].xyz);
   out[i] = (float4)(dot(m.r[0], s[i]), dot(m.r[1], s[i]), dot(m.r[2], s[i]), dot(m.r[3], s[i]));
+}
+
+/* Item i: the batch (cos_i = p[i].x; lane k: η = p[i].y + k·p[i].w, k-part p[i].z) through
+ * fresnel_reflection_amplitudesN against fresnel_reflection_amplitudes lane by lane:
+ * out[i] = the largest |difference| of r_s, r_p over the lanes, relative to max(1, |r|). */
+kernel void fresnel_lanes_eval(int n, global const float4* p, global float* out) {
+  const int i = get_global_id(0);
+  if (i >= n) return;
+  float nn[STOKES_NWL], kk[STOKES_NWL];
+  for (int l = 0; l < STOKES_NWL; ++l) {
+    nn[l] = p[i].y + l * p[i].w;
+    kk[l] = p[i].z;
+  }
+  cfloatN rs, rp;
+  fresnel_reflection_amplitudesN(p[i].x, vloadN(0, nn), vloadN(0, kk), &rs, &rp);
+  float a[STOKES_NWL], b[STOKES_NWL], c[STOKES_NWL], d[STOKES_NWL];
+  vstoreN(rs.re, 0, a);
+  vstoreN(rs.im, 0, b);
+  vstoreN(rp.re, 0, c);
+  vstoreN(rp.im, 0, d);
+  float worst = 0.0f;
+  for (int l = 0; l < STOKES_NWL; ++l) {
+    cfloat s, q;
+    fresnel_reflection_amplitudes(p[i].x, (cfloat)(nn[l], kk[l]), &s, &q);
+    const float es = fmax(fabs(a[l] - s.x), fabs(b[l] - s.y)) / fmax(1.0f, length(s));
+    const float ep = fmax(fabs(c[l] - q.x), fabs(d[l] - q.y)) / fmax(1.0f, length(q));
+    worst = fmax(worst, isnan(es) || isnan(ep) ? INFINITY : fmax(es, ep));
+  }
+  out[i] = worst;
 }
