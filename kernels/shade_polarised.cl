@@ -171,9 +171,17 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float dm = dot(wo, bs.wm);
   const float3 s = family == MATERIAL_DIFFUSE ? frame_any(wi_w) : frame_s(wm_w, wo_w);
   const MuellerMatrix rot = mueller_rotate_frame_between(s, frame, wo_w);
-  /* the reflection amplitudes of every lane at once (one microfacet, one angle) */
+  /* a dielectric of constant index has one Fresnel matrix for every lane */
+  const int one_matrix = family == MATERIAL_DIELECTRIC && !dispersive;
+  MuellerMatrix rot_M; /* then R(θ) · M once, not per lane and row */
+  if (one_matrix) {
+    const MuellerMatrix M_all =
+        bs.transmitted ? mueller_fresnel_transmission(dm, pa[0]) : mueller_fresnel_reflection(dm, (cfloat)(pa[0], 0.0f));
+    rot_M = mueller_mul(&rot, &M_all);
+  }
+  /* otherwise the reflection amplitudes of every lane at once (one microfacet, one angle) */
   float rs_re[STOKES_NWL], rs_im[STOKES_NWL], rp_re[STOKES_NWL], rp_im[STOKES_NWL];
-  if (family != MATERIAL_DIFFUSE && !bs.transmitted) {
+  if (family != MATERIAL_DIFFUSE && !bs.transmitted && !one_matrix) {
     cfloatN rsN, rpN;
     fresnel_reflection_amplitudesN(dm, vloadN(0, pa), vloadN(0, pb), &rsN, &rpN);
     vstoreN(rsN.re, 0, rs_re);
@@ -190,12 +198,16 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
     if (family == MATERIAL_DIFFUSE) { /* the depolariser: every row keeps its S0 entry */
       for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = (float4)(row[c][k].x * bs.scale[k], 0.0f, 0.0f, 0.0f);
     } else {
-      const MuellerMatrix M = bs.transmitted ? mueller_fresnel_transmission(dm, pa[k])
-                                             : mueller_from_amplitudes((cfloat)(rs_re[k], rs_im[k]),
-                                                                       (cfloat)(rp_re[k], rp_im[k]), 1.0f);
-      for (int c = 0; c < STOKES_ROWS; ++c) {
-        const float4 rs = row_times_matrix(row[c][k], &rot);
-        row[c][k] = row_times_matrix(rs, &M) * bs.scale[k];
+      if (one_matrix) {
+        for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = row_times_matrix(row[c][k], &rot_M) * bs.scale[k];
+      } else {
+        const MuellerMatrix M = bs.transmitted ? mueller_fresnel_transmission(dm, pa[k])
+                                               : mueller_from_amplitudes((cfloat)(rs_re[k], rs_im[k]),
+                                                                         (cfloat)(rp_re[k], rp_im[k]), 1.0f);
+        for (int c = 0; c < STOKES_ROWS; ++c) {
+          const float4 rs = row_times_matrix(row[c][k], &rot);
+          row[c][k] = row_times_matrix(rs, &M) * bs.scale[k];
+        }
       }
     }
     maxr = fmax(maxr, row[0][k].x);
