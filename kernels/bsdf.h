@@ -25,6 +25,20 @@
 
 #define SMOOTH_ALPHA 1e-3f /* roughness below this is treated as a delta lobe */
 
+/* fresnel_conductor (fresnel.h) for every lane of a batch (one angle), as vectors (lanes.h). */
+inline floatN fresnel_conductorN(float cos_i, floatN n, floatN k) {
+  cos_i = clamp(cos_i, 0.0f, 1.0f);
+  const float cos2 = cos_i * cos_i, sin2 = 1.0f - cos2;
+  const floatN t0 = n * n - k * k - sin2;
+  const floatN a2b2 = sqrt(fmax(t0 * t0 + 4.0f * n * n * k * k, 0.0f));
+  const floatN a = sqrt(fmax(0.5f * (a2b2 + t0), 0.0f));
+  const floatN t1 = a2b2 + cos2, t2 = 2.0f * cos_i * a;
+  const floatN rs = (t1 - t2) / fmax(t1 + t2, 1e-30f);
+  const floatN t3 = cos2 * a2b2 + sin2 * sin2, t4 = t2 * sin2;
+  const floatN rp = rs * (t3 - t4) / fmax(t3 + t4, 1e-30f);
+  return clamp(0.5f * (rs + rp), 0.0f, 1.0f);
+}
+
 typedef struct {
   float3 wi;  /* local frame */
   float3 wm;  /* the (micro)facet normal the sample reflected or refracted about, local */
@@ -118,7 +132,7 @@ inline void conductor_eval(float3 wo, float3 wi, float alpha, const float* n, co
   float3 wm;
   const int ok = conductor_eval_geometry(wo, wi, alpha, &scale, &wm, pdf);
   const float dm = ok ? dot(wo, wm) : 1.0f;
-  for (int l = 0; l < STOKES_NWL; ++l) f[l] = ok ? scale * fresnel_conductor(dm, n[l], k[l]) : 0.0f;
+  vstoreN(ok ? scale * fresnel_conductorN(dm, vloadN(0, n), vloadN(0, k)) : (floatN)(0.0f), 0, f);
 }
 
 inline int conductor_sample(float3 wo, float alpha, const float* n, const float* k, float u1,
@@ -130,10 +144,8 @@ inline int conductor_sample(float3 wo, float alpha, const float* n, const float*
     s->pdf = 0.0f;
     s->delta = 1;
     s->transmitted = 0;
-    for (int l = 0; l < STOKES_NWL; ++l) {
-      s->scale[l] = 1.0f;
-      s->weight[l] = fresnel_conductor(wo.z, n[l], k[l]);
-    }
+    vstoreN((floatN)(1.0f), 0, s->scale);
+    vstoreN(fresnel_conductorN(wo.z, vloadN(0, n), vloadN(0, k)), 0, s->weight);
     return 1;
   }
   const float3 wm = ggx_sample_visible_normal(wo, alpha, u1, u2);
@@ -146,10 +158,8 @@ inline int conductor_sample(float3 wo, float alpha, const float* n, const float*
   s->transmitted = 0;
   s->pdf = ggx_visible_normal_pdf(wo, wm, alpha) / (4.0f * dm);
   const float g = ggx_G2(wo, wi, alpha) / ggx_G1(wo, alpha);
-  for (int l = 0; l < STOKES_NWL; ++l) {
-    s->scale[l] = g;
-    s->weight[l] = g * fresnel_conductor(dm, n[l], k[l]);
-  }
+  vstoreN((floatN)(g), 0, s->scale);
+  vstoreN(g * fresnel_conductorN(dm, vloadN(0, n), vloadN(0, k)), 0, s->weight);
   return 1;
 }
 
