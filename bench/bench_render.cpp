@@ -128,7 +128,7 @@ int run(const Args& args) {
   json scenes = json::array();
   for (const std::string& file : args.scenes) {
     std::cerr << "bench_render: " << file << "\n";
-    const BenchScene b = load_bench_scene(device, file, rs);
+    const BenchScene b = load_bench_scene(file, rs);
     const Scene& scene = b.scene;
     json runs = json::array();
     double e8 = 0.0;
@@ -152,7 +152,7 @@ int run(const Args& args) {
     CameraFilter polariser;
     polariser.type = MaterialType::kPolarizer;
     const BenchScene b =
-        load_bench_scene(device, file, rs, through_polariser ? std::vector<CameraFilter>{polariser} : std::vector<CameraFilter>{});
+        load_bench_scene(file, rs, through_polariser ? std::vector<CameraFilter>{polariser} : std::vector<CameraFilter>{});
     const Scene& scene = b.scene;
     std::cerr << "bench_render: polarisation on/off, " << file << "\n";
     RunOptions o_off, o_on, o_stay;
@@ -182,7 +182,7 @@ int run(const Args& args) {
   // share of path vertices in each state, counted by the sort stage in a separate run (the
   // counting costs atomics; the timed runs do not count).
   if (!args.fluorescence_scene.empty()) {
-    const BenchScene b = load_bench_scene(device, args.fluorescence_scene, rs);
+    const BenchScene b = load_bench_scene(args.fluorescence_scene, rs);
     const Scene& scene = b.scene;
     std::cerr << "bench_render: fluorescence on/off, " << args.fluorescence_scene << "\n";
     RunOptions o_off, o_on;
@@ -202,7 +202,7 @@ int run(const Args& args) {
         {"kernel_build_ms_off", off["kernel_build_ms"]}};
   }
   if (!args.states_scene.empty()) {
-    const BenchScene b = load_bench_scene(device, args.states_scene, rs);
+    const BenchScene b = load_bench_scene(args.states_scene, rs);
     const Scene& scene = b.scene;
     std::cerr << "bench_render: path states, " << args.states_scene << "\n";
     RunOptions counting;

@@ -77,14 +77,14 @@ std::string slug(const std::string& s) {
   return out.empty() ? "device" : out;
 }
 
-BenchScene load(ComputeDevice& device, const SceneSpec& spec, const RunSettings& rs) {
+BenchScene load(const SceneSpec& spec, const RunSettings& rs) {
   std::vector<CameraFilter> filters;
   if (spec.camera_polariser) {
     CameraFilter f;
     f.type = MaterialType::kPolarizer;
     filters.push_back(f);
   }
-  return load_bench_scene(device, (fs::path(STOKES_SOURCE_DIR) / "scenes" / spec.file).string(), rs, filters);
+  return load_bench_scene((fs::path(STOKES_SOURCE_DIR) / "scenes" / spec.file).string(), rs, filters);
 }
 
 // The kernel whose device time grew most from `base` to `run` (and by how much, ms).
@@ -109,7 +109,7 @@ json build_times(const DeviceInfo& info, const RunSettings& rs) {
   json out = json::array();
   for (const char* which : {"cold", "warm"}) {
     ComputeDevice device(info);
-    const BenchScene b = load(device, kScenes[3], rs);
+    const BenchScene b = load(kScenes[3], rs);
     const Scene& s = b.scene;
     RenderSettings r;
     r.width = 64;
@@ -289,7 +289,7 @@ int run(int argc, char** argv) {
   ComputeDevice device(info);
   json scenes = json::array();
   for (const SceneSpec& spec : kScenes) {
-    const BenchScene b = load(device, spec, rs);
+    const BenchScene b = load(spec, rs);
     const Scene& s = b.scene;
     json by_n = json::array();
     for (int n : {4, 8, 16}) {

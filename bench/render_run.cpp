@@ -16,14 +16,13 @@ json device_json(const DeviceInfo& info) {
           {"compute_units", info.compute_units}, {"driver", info.driver_version}};
 }
 
-BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, const RunSettings& settings,
+BenchScene load_bench_scene(const std::string& file, const RunSettings& settings,
                             const std::vector<CameraFilter>& camera_filters) {
   LoadOptions lo;
   lo.default_aspect = (float)settings.width / settings.height;
   BenchScene b;
   b.scene = load_gltf(file, lo);
   if (!camera_filters.empty()) b.scene.camera.filters = camera_filters;
-  (void)device;
   return b;
 }
 

@@ -35,7 +35,7 @@ nlohmann::json device_json(const DeviceInfo& info);
 struct BenchScene {
   Scene scene;
 };
-BenchScene load_bench_scene(ComputeDevice& device, const std::string& file, const RunSettings& settings,
+BenchScene load_bench_scene(const std::string& file, const RunSettings& settings,
                             const std::vector<CameraFilter>& camera_filters = {});
 
 // Renders `scene` with a fresh Renderer (its kernel build and first-launch compilation

@@ -25,19 +25,8 @@
 
 #define SMOOTH_ALPHA 1e-3f /* roughness below this is treated as a delta lobe */
 
-/* fresnel_conductor (fresnel.h) for every lane of a batch (one angle), as vectors (lanes.h). */
-inline floatN fresnel_conductorN(float cos_i, floatN n, floatN k) {
-  cos_i = clamp(cos_i, 0.0f, 1.0f);
-  const float cos2 = cos_i * cos_i, sin2 = 1.0f - cos2;
-  const floatN t0 = n * n - k * k - sin2;
-  const floatN a2b2 = sqrt(fmax(t0 * t0 + 4.0f * n * n * k * k, 0.0f));
-  const floatN a = sqrt(fmax(0.5f * (a2b2 + t0), 0.0f));
-  const floatN t1 = a2b2 + cos2, t2 = 2.0f * cos_i * a;
-  const floatN rs = (t1 - t2) / fmax(t1 + t2, 1e-30f);
-  const floatN t3 = cos2 * a2b2 + sin2 * sin2, t4 = t2 * sin2;
-  const floatN rp = rs * (t3 - t4) / fmax(t3 + t4, 1e-30f);
-  return clamp(0.5f * (rs + rp), 0.0f, 1.0f);
-}
+/* fresnel_conductor (fresnel.h) for every lane of a batch (one angle), as vectors. */
+STOKES_FRESNEL_CONDUCTOR(fresnel_conductorN, floatN)
 
 typedef struct {
   float3 wi;  /* local frame */

@@ -26,18 +26,21 @@ inline float refracted_cos(float cos_i, float eta) {
 
 /* Vacuum/conductor interface with complex index n + ik: exact |r_s|², |r_p|² from
  * a² + b² = sqrt((n² − k² − sin²θ)² + 4n²k²), a = sqrt((a²+b² + n² − k² − sin²θ)/2). */
-inline float fresnel_conductor(float cos_i, float n, float k) {
-  cos_i = clamp(cos_i, 0.0f, 1.0f);
-  const float cos2 = cos_i * cos_i, sin2 = 1.0f - cos2;
-  const float t0 = n * n - k * k - sin2;
-  const float a2b2 = sqrt(fmax(t0 * t0 + 4.0f * n * n * k * k, 0.0f));
-  const float a = sqrt(fmax(0.5f * (a2b2 + t0), 0.0f));
-  const float t1 = a2b2 + cos2, t2 = 2.0f * cos_i * a;
-  const float rs = (t1 - t2) / fmax(t1 + t2, 1e-30f);
-  const float t3 = cos2 * a2b2 + sin2 * sin2, t4 = t2 * sin2;
-  const float rp = rs * (t3 - t4) / fmax(t3 + t4, 1e-30f);
-  return clamp(0.5f * (rs + rp), 0.0f, 1.0f);
-}
+/* The body, for float (here) and for the lanes' floatN (bsdf.h). */
+#define STOKES_FRESNEL_CONDUCTOR(name, T)                                 \
+  inline T name(float cos_i, T n, T k) {                                  \
+    cos_i = clamp(cos_i, 0.0f, 1.0f);                                     \
+    const float cos2 = cos_i * cos_i, sin2 = 1.0f - cos2;                 \
+    const T t0 = n * n - k * k - sin2;                                    \
+    const T a2b2 = sqrt(fmax(t0 * t0 + 4.0f * n * n * k * k, 0.0f));      \
+    const T a = sqrt(fmax(0.5f * (a2b2 + t0), 0.0f));                     \
+    const T t1 = a2b2 + cos2, t2 = 2.0f * cos_i * a;                      \
+    const T rs = (t1 - t2) / fmax(t1 + t2, 1e-30f);                       \
+    const T t3 = cos2 * a2b2 + sin2 * sin2, t4 = t2 * sin2;               \
+    const T rp = rs * (t3 - t4) / fmax(t3 + t4, 1e-30f);                  \
+    return clamp(0.5f * (rs + rp), 0.0f, 1.0f);                           \
+  }
+STOKES_FRESNEL_CONDUCTOR(fresnel_conductor, float)
 
 /* Sellmeier ior at lambda (nm). */
 inline float sellmeier_ior(const float b[3], const float c[3], float lambda_nm) {

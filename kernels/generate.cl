@@ -80,7 +80,7 @@ kernel void generate_camera_rays(WAVEFRONT_PARAMS) {
 #endif
   }
   path_flags[i] = flags;
-  filter_store(path_beta, pool, i, &beta);
+  filter_store(path_beta, i, &beta);
   for (int c = 0; c < STOKES_ROWS; ++c)
     for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, i)] = 0.0f;
   RAY_QUEUE_IN[queue_counts[QUEUE_RAY] - n + g] = i;

@@ -19,7 +19,7 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const Vertex v = sp.v;
   const float3 wo = sp.wo;
   float pa[STOKES_NWL], pb[STOKES_NWL];
-  SpectralFilter beta = filter_load(path_beta, pool, path); /* the throughput */
+  SpectralFilter beta = filter_load(path_beta, path); /* the throughput */
   /* per-lane material parameters: pa/pb = reflectance | (n, k) | eta */
   const int dispersive = material_lanes(family, &sp.m, spectra, sp.lambda, v.entering, pa, pb);
   const int single_lane = single_lane_of(sp.flags, beta.v);
@@ -64,7 +64,7 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
       }
 #else
       const int s = shadow_ray_push(&ls, v.p, v.ng, gcos, path, queue_counts, shadow_o, shadow_d, shadow_path);
-      light_store_s0(shadow_contrib, pool, s, &contrib);
+      light_store_s0(shadow_contrib, s, &contrib);
       for (int c = 1; c < STOKES_ROWS; ++c) /* unpolarised light through a plain path: S0 only */
         for (int k = 0; k < STOKES_NWL; ++k) shadow_contrib[COMP(c, k, s)] = 0.0f;
 #endif
@@ -98,7 +98,7 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float rr = roulette_weight(sp.depth, maxb, eta_scale, shade_uniform(&sp, DIM_ROULETTE));
   if (rr == 0.0f) return 0;
   filter_scale(&beta, rr);
-  filter_store(path_beta, pool, path, &beta);
+  filter_store(path_beta, path, &beta);
   path_eta_scale[path] = eta_scale;
   uint nflags = flags_after_sample(sp.flags, bs.delta, bs.kept_lane);
   if (family == MATERIAL_DIFFUSE) nflags |= PATH_FLAG_DEPOLARISED;

@@ -57,18 +57,17 @@ inline void light_scale(SpectralLight* l, float s) { SPECTRAL_SET_(*l, SPECTRAL_
 inline int light_is_black(const SpectralLight* l) { return !lanes_any_positive(SPECTRAL_GET_(l)); }
 
 /* Pool storage (path_args.h): a PER_LANE buffer holds lane k of entry i at i·N + k
- * (LANE), a PER_COMPONENT buffer component c at (i·ROWS + c)·N + k (COMP). `pool` is not
- * needed for these layouts but kept in the signatures. */
-inline SpectralFilter filter_load(global const float* buf, uint pool, int i) {
+ * (LANE), a PER_COMPONENT buffer component c at (i·ROWS + c)·N + k (COMP). */
+inline SpectralFilter filter_load(global const float* buf, int i) {
   SpectralFilter f;
   SPECTRAL_SET_(f, vloadN(i, buf));
   return f;
 }
-inline void filter_store(global float* buf, uint pool, int i, const SpectralFilter* f) {
+inline void filter_store(global float* buf, int i, const SpectralFilter* f) {
   vstoreN(SPECTRAL_GET_(f), i, buf);
 }
 /* Light as component 0 (S0) of entry i of a PER_COMPONENT buffer. */
-inline void light_store_s0(global float* buf, uint pool, int i, const SpectralLight* l) {
+inline void light_store_s0(global float* buf, int i, const SpectralLight* l) {
   vstoreN(SPECTRAL_GET_(l), (size_t)i * STOKES_ROWS, buf);
 }
 

@@ -1,6 +1,7 @@
 #include "render/integrator.h"
 
 #include <algorithm>
+#include <string>
 
 #include "common/error.h"
 
@@ -103,9 +104,12 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
     extend_ = stage("extend.cl", "extend_closest_hit");
     sort_ = stage("sort.cl", "sort_hits");
   }
-  for (const ShadeKernel& s : kShadeKernels)
+  for (const ShadeKernel& s : kShadeKernels) {
     if (needed(s.when, config_, scene.tables))
       shade_[s.queue] = stage(s.file, s.kernel, s.queue == SHADE_FLUORESCENT ? kFluorescentMaxLocal : 0);
+    // with STOKES_INLINE_SHADOW the plain kernels (shade.cl) trace their own shadow rays
+    queues_shadow_[s.queue] = !(config_.inline_shadow && std::string(s.file) == "shade.cl");
+  }
   connect_ = stage("connect.cl", "connect_shadow_rays");
   accumulate_ = stage("accumulate.cl", "accumulate_film");
   if (config_.fluorescence) accumulate_fluo_ = stage("accumulate.cl", "accumulate_fluorescent", kFluorescentMaxLocal);
@@ -207,14 +211,14 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count) {
     read_counts();  // the shade queues (and the fluorescent paths accumulate_film queued)
     if (accumulate_fluo_.built()) counters_.working_items += (uint64_t)counts_[QUEUE_FLUO];
     uint64_t shaded = 0, queued = 0;  // shaded paths; those whose shadow ray goes to connect
-    for (const ShadeKernel& k : kShadeKernels) {
-      const uint32_t n = (uint32_t)counts_[QUEUE_SHADE + k.queue];
+    for (int f = 0; f < QUEUE_SHADE_COUNT; ++f) {
+      const uint32_t n = (uint32_t)counts_[QUEUE_SHADE + f];
       if (n == 0) continue;
-      if (!shade_[k.queue].built()) throw std::logic_error("sort queued paths for a shade kernel that was not built");
-      shade_[k.queue].launch(launcher_, n);
+      if (!shade_[f].built()) throw std::logic_error("sort queued paths for a shade kernel that was not built");
+      shade_[f].launch(launcher_, n);
       shaded += n;
-      if (!(config_.inline_shadow && std::string(k.file) == "shade.cl")) queued += n;  // (shade.cl traces its own)
-      counters_.shade_paths[k.queue] += n;
+      if (queues_shadow_[f]) queued += n;
+      counters_.shade_paths[f] += n;
     }
     connect_.launch(launcher_, queued);  // at most one shadow ray per shaded path
     read_counts();

@@ -117,6 +117,7 @@ class PathTracer {
   Launcher launcher_;
   Stage generate_, extend_, sort_, extend_and_sort_, connect_, accumulate_, accumulate_fluo_;
   Stage shade_[QUEUE_SHADE_COUNT];
+  bool queues_shadow_[QUEUE_SHADE_COUNT] = {};  // the shade kernel's shadow rays go to connect
   std::vector<cl_int> control_, counts_;  // the counter block as written / as read
   std::vector<cl_int> free_stack_;        // the free slot stack of a pass's start
   bool chunked_ = false;
