@@ -1,7 +1,5 @@
 // `stokes render SCENE -o OUT.exr [...]`: the spectral path tracer from the command line.
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -9,6 +7,8 @@
 #include "cli/args.h"
 #include "cli/camera_filters.h"
 #include "cli/commands.h"
+#include "cli/interrupt.h"
+#include "cli/outputs.h"
 #include "cli/progress.h"
 #include "common/error.h"
 #include "film/film.h"
@@ -21,12 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void on_sigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
-}
+// A first SIGINT stopped the render (or came while it was written): 128 + SIGINT, the
+// status a shell gives a command ended by Ctrl-C.
+constexpr int kExitInterrupted = 130;
 
 void parse_resolution(const std::string& s, int* w, int* h) {
   long a = 0, b = 0;
@@ -37,16 +34,6 @@ void parse_resolution(const std::string& s, int* w, int* h) {
     throw UsageError("--res: width and height must lie in [1, 32768], got '" + s + "'");
   *w = (int)a;
   *h = (int)b;
-}
-
-// Fails before any rendering when an output file could certainly not be written.
-void check_output_location(const fs::path& file) {
-  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw InputError("cannot write " + file.string() + ": directory '" + dir.string() + "' does not exist");
-  if (fs::is_directory(file, ec))
-    throw InputError("cannot write " + file.string() + ": a directory of that name exists");
 }
 
 }  // namespace
@@ -62,7 +49,14 @@ const char* kRenderUsage =
     "  --polarization off  the non-polarising renderer (unpolarised Fresnel, polarisers as 50 % grey)\n"
     "  --fluorescence off  fluorescent materials reflect their elastic part only (the matrix diagonal)\n"
     "  --filter SPEC       camera filter, repeatable, replaces the scene camera's:\n"
-    "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n";
+    "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n"
+    "Output files are written to hidden temporaries (.NAME.stokes-tmp.PID) and renamed when\n"
+    "complete; an output that is the same file as the scene is refused.\n"
+    "Ctrl-C (SIGINT) while rendering: finishes the pass, writes what was rendered (marked\n"
+    "  incomplete) and exits 130; during the writing, the writing completes (exit 130).\n"
+    "A second Ctrl-C, SIGTERM or SIGHUP: removes the unfinished files and ends by that\n"
+    "  signal (shell status 130, 143, 129). Exit status otherwise: 0 success, 1 bad input\n"
+    "  or an output that cannot be written, 2 bad usage or no usable OpenCL device.\n";
 
 int cmd_render(const std::vector<std::string>& argv) {
   Args args(argv,
@@ -77,8 +71,6 @@ int cmd_render(const std::vector<std::string>& argv) {
   const fs::path scene_path = args.positional()[0];
   const fs::path out = args.string_or("-o", scene_path.stem().string() + ".exr");
   if (out.extension() != ".exr") throw UsageError("-o: the output must be an .exr file, got '" + out.string() + "'");
-  check_output_location(out);
-  check_output_location(preview_path_for(out));
 
   RenderSettings rs;
   const long spp = args.integer_or("--spp", 16, 1, 1 << 24);
@@ -104,6 +96,12 @@ int cmd_render(const std::vector<std::string>& argv) {
   (void)parse_filter_specs(filter_specs);  // usage errors before any loading
   const bool quiet = args.flag("--quiet");
 
+  // Every file this command writes, checked before anything is loaded or rendered.
+  std::vector<fs::path> outputs = {out, preview_path_for(out)};
+  if (polvis)
+    for (const fs::path& p : polarisation_view_paths(out)) outputs.push_back(p);
+  check_outputs({scene_path}, outputs);
+
   const auto t_start = std::chrono::steady_clock::now();
   LoadOptions lo;
   lo.camera_name = args.string_or("--camera", "");
@@ -121,16 +119,16 @@ int cmd_render(const std::vector<std::string>& argv) {
   if (renderer.scene_buffers().tables.lights.empty())
     std::fprintf(stderr, "stokes: warning: %s has no lights: the image will be black\n", scene_path.c_str());
 
-  g_interrupted = false;
-  auto previous = std::signal(SIGINT, on_sigint);
+  // From here to the end a first Ctrl-C stops after the current pass (at least one) and
+  // the outputs are still written; see cli/interrupt.h for the other signals.
+  KeepRenderOnSigint keep_render;
   Progress progress((uint64_t)spp, (uint64_t)rs.width * rs.height, quiet);
   const auto t_render = std::chrono::steady_clock::now();
-  for (long s = 0; s < spp && !g_interrupted; ++s) {
+  for (long s = 0; s < spp && !(s > 0 && sigint_requested()); ++s) {
     renderer.render_pass();
     progress.update(renderer.samples_per_pixel());
   }
   progress.finish();
-  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
   const double render_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_render).count();
 
   ExrLayers layers;
@@ -146,23 +144,29 @@ int cmd_render(const std::vector<std::string>& argv) {
   film.metadata["stokes:polarization"] = renderer.polarised() ? "on" : (rs.polarisation ? "on (nothing polarises)" : "off");
   film.metadata["stokes:fluorescence"] =
       renderer.fluorescent() ? "on" : (rs.fluorescence ? "on (nothing fluoresces)" : "off");
-  // the EXR and its previews are one result: if a preview fails, the EXR goes too
+  // the EXR and its previews are one result: if a preview fails, those written go too
   write_exr(out, film, layers);
   const fs::path png = preview_path_for(out);
+  bool png_written = false;
   try {
     write_png_preview(png, film, exposure);
+    png_written = true;
     if (polvis) write_polarisation_views(out, rs.width, rs.height, renderer.stokes_xyz());
   } catch (...) {
     std::error_code ec;
     fs::remove(out, ec);
+    if (png_written) fs::remove(png, ec);
     throw;
   }
 
   const RenderCounters& c = renderer.counters();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  if (g_interrupted)
+  const bool interrupted = sigint_requested();
+  if (interrupted && renderer.samples_per_pixel() < (uint64_t)spp)
     std::fprintf(stderr, "stokes: interrupted after %u of %ld samples per pixel; wrote what was done\n",
                  renderer.samples_per_pixel(), spp);
+  else if (interrupted)
+    std::fprintf(stderr, "stokes: interrupted while finishing; the complete render was written\n");
   // rendering only: the kernels were built and compiled for their launches before the clock
   std::printf("%s: %dx%d, %u spp, %.2f s rendering (%.2f s total, %.2f s building kernels), %.2f Msamples/s, "
               "%.2f Mrays/s -> %s, %s\n",
@@ -170,7 +174,7 @@ int cmd_render(const std::vector<std::string>& argv) {
               renderer.build_ms() * 1e-3,
               render_s > 0 ? c.samples / render_s * 1e-6 : 0.0, render_s > 0 ? c.rays() / render_s * 1e-6 : 0.0,
               out.c_str(), png.c_str());
-  return g_interrupted ? 130 : 0;
+  return interrupted ? kExitInterrupted : kExitOk;
 }
 
 }  // namespace stokes::cli

@@ -4,12 +4,17 @@
 // total radiance factor under an illuminant (the seed's Figure 3).
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <new>
 #include <string>
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/outputs.h"
 #include "common/error.h"
+#include "film/atomic_file.h"
 #include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
 
@@ -29,10 +34,18 @@ const char* kUsage =
     "             illuminant would call the reflectance)\n"
     "Without either, the spectra go to stdout. --illuminant: a named spectrum (default D65).\n";
 
-std::FILE* open_output(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw InputError(path + ": cannot write");
-  return f;
+// What `print` writes, as a string (then written to its file atomically and checked).
+std::string printed(const std::function<void(std::FILE*)>& print) {
+  char* buf = nullptr;
+  size_t len = 0;
+  std::FILE* f = open_memstream(&buf, &len);
+  if (!f) throw std::bad_alloc();
+  print(f);
+  const bool ok = std::fclose(f) == 0;
+  std::string text(buf ? buf : "", buf ? len : 0);
+  std::free(buf);
+  if (!ok) throw std::bad_alloc();
+  return text;
 }
 
 void write_matrix(std::FILE* f, const ReradiationMatrix& m) {
@@ -84,20 +97,19 @@ int cmd_reradiation(const std::vector<std::string>& argv) {
   }
   if (args.positional().size() != 1) throw UsageError(std::string("stokes reradiation needs one material\n") + kUsage);
   const std::string what = args.positional()[0];
+  std::vector<std::filesystem::path> outputs;
+  for (const char* o : {"--matrix", "--spectra"})
+    if (auto out = args.value(o)) outputs.push_back(*out);
+  check_outputs(what.rfind("bfc450:", 0) == 0 ? std::vector<std::filesystem::path>{}
+                                               : std::vector<std::filesystem::path>{what},
+                outputs);
   const ReradiationMatrix m = what.rfind("bfc450:", 0) == 0 ? named_reradiation(what) : load_reradiation_file(what);
   for (const std::string& w : m.warnings) std::fprintf(stderr, "stokes: note: %s\n", w.c_str());
   const std::string illuminant = args.string_or("--illuminant", "D65");
   const Spectrum S = named_spectrum(illuminant);
-  if (auto out = args.value("--matrix")) {
-    std::FILE* f = open_output(*out);
-    write_matrix(f, m);
-    std::fclose(f);
-  }
-  if (auto out = args.value("--spectra")) {
-    std::FILE* f = open_output(*out);
-    write_spectra(f, m, S, illuminant);
-    std::fclose(f);
-  }
+  if (auto out = args.value("--matrix")) write_file_atomically(*out, printed([&](std::FILE* f) { write_matrix(f, m); }));
+  if (auto out = args.value("--spectra"))
+    write_file_atomically(*out, printed([&](std::FILE* f) { write_spectra(f, m, S, illuminant); }));
   if (!args.value("--matrix") && !args.value("--spectra")) write_spectra(stdout, m, S, illuminant);
   return 0;
 }

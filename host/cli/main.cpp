@@ -7,6 +7,8 @@
 
 #include "common/version.h"
 #include "cli/commands.h"
+#include "cli/interrupt.h"
+#include "cli/outputs.h"
 #include "common/error.h"
 #include "device/device.h"
 
@@ -29,12 +31,34 @@ const char* kUsage =
     "  stokes --help | --version\n"
     "\n"
     "Scenes are glTF 2.0 (.gltf or .glb) with the STOKES_* extensions of docs/scene-format.md.\n"
-    "Exit status: 0 success, 1 bad input file, 2 bad usage or no usable OpenCL device.\n";
+    "Exit status: 0 success, 1 bad input file or an output that could not be written (standard\n"
+    "output included), 2 bad usage or no usable OpenCL device; stokes render: 130 after Ctrl-C\n"
+    "(the partial image written), or ended by SIGINT/SIGTERM/SIGHUP (see stokes render --help).\n";
 
 }  // namespace
 
+namespace {
+
+int run(std::vector<std::string> args);
+
+}  // namespace
+
+// Every command's output on stdout is checked once it is done: a full disk or a closed
+// pipe makes the command fail (status 1) even when everything else went well.
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
+  stokes::cli::install_signal_handlers();
+  int status = run(std::vector<std::string>(argv + 1, argv + argc));
+  std::string why;
+  if (!stokes::cli::close_stdout(&why)) {
+    std::fprintf(stderr, "stokes: error: cannot write standard output: %s\n", why.c_str());
+    if (status == stokes::kExitOk) status = stokes::kExitInputError;
+  }
+  return status;
+}
+
+namespace {
+
+int run(std::vector<std::string> args) {
   if (args.empty()) {
     std::fputs("stokes: error: no command given (see stokes --help)\n\n", stderr);
     std::fputs(kUsage, stderr);
@@ -69,3 +93,5 @@ int main(int argc, char** argv) {
     return stokes::kExitInputError;
   }
 }
+
+}  // namespace

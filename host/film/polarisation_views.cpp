@@ -38,6 +38,12 @@ PolarisationView polarisation_view(float s0, float s1, float s2, float s3) {
   return v;
 }
 
+std::vector<std::filesystem::path> polarisation_view_paths(const std::filesystem::path& exr_path) {
+  std::filesystem::path base = exr_path;
+  base.replace_extension();
+  return {base.string() + ".dop.png", base.string() + ".aolp.png", base.string() + ".circular.png"};
+}
+
 std::vector<std::filesystem::path> write_polarisation_views(const std::filesystem::path& exr_path, int width,
                                                              int height, const std::vector<float>& xyz) {
   const size_t npix = (size_t)width * height;
@@ -55,10 +61,7 @@ std::vector<std::filesystem::path> write_polarisation_views(const std::filesyste
     const double blue[3] = {0.0, 0.35, 1.0}, yellow[3] = {1.0, 0.8, 0.0};
     for (int k = 0; k < 3; ++k) circ[p * 3 + k] = to8(m * (v.circular > 0 ? blue[k] : yellow[k]));
   }
-  std::filesystem::path base = exr_path;
-  base.replace_extension();
-  std::vector<std::filesystem::path> out = {base.string() + ".dop.png", base.string() + ".aolp.png",
-                                            base.string() + ".circular.png"};
+  const std::vector<std::filesystem::path> out = polarisation_view_paths(exr_path);
   write_rgb8_png(out[0], width, height, dop);
   write_rgb8_png(out[1], width, height, aolp);
   write_rgb8_png(out[2], width, height, circ);

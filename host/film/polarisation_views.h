@@ -14,6 +14,9 @@
 
 namespace stokes {
 
+// The three files write_polarisation_views writes beside `exr_path` (dop, aolp, circular).
+std::vector<std::filesystem::path> polarisation_view_paths(const std::filesystem::path& exr_path);
+
 // stokes_xyz: 4 components × 3 (XYZ) floats per pixel. Returns the files written.
 std::vector<std::filesystem::path> write_polarisation_views(const std::filesystem::path& exr_path, int width,
                                                              int height, const std::vector<float>& stokes_xyz);
