@@ -502,7 +502,10 @@ TEST(Signals, FirstSigintDuringTheWriteLetsTheWriteComplete) {
   EXPECT_EQ(e.complete, "true");
 }
 
-TEST(Signals, SigtermDuringTheWriteRemovesTheTemporary) {
+class FatalSignal : public ::testing::TestWithParam<int> {};
+
+TEST_P(FatalSignal, DuringTheWriteRemovesTheTemporaryAndEndsByIt) {
+  const int sig = GetParam();
   TempDir dir("sigterm-write");
   const fs::path exr = dir / "OUT.exr";
   TempDir logs("sigterm-write-logs");
@@ -516,16 +519,19 @@ TEST(Signals, SigtermDuringTheWriteRemovesTheTemporary) {
   const std::string temp = stop_in_write(&c, watch, dir.path(), 90s, &why);
   ASSERT_FALSE(temp.empty()) << why << "\n" << read_file(logs / "err.txt");
   const auto t0 = Clock::now();
-  ::kill(c.pid, SIGTERM);
+  ::kill(c.pid, sig);
   ::kill(c.pid, SIGCONT);
   int st = 0;
-  ASSERT_TRUE(wait_for_exit(&c, 30s, &st)) << "stokes did not end after SIGTERM";
+  ASSERT_TRUE(wait_for_exit(&c, 30s, &st)) << "stokes did not end after " << strsignal(sig);
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   const std::string all = "--- stderr:\n" + read_file(logs / "err.txt");
-  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << describe(st) << "\n" << all;
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == sig) << describe(st) << "\n" << all;
   EXPECT_LT(s, 5.0) << "not prompt";
-  EXPECT_EQ(entries(dir.path()), "(nothing)") << "SIGTERM during the write of " << temp << " left files\n" << all;
+  EXPECT_EQ(entries(dir.path()), "(nothing)") << strsignal(sig) << " during the write of " << temp << " left files\n" << all;
 }
+
+INSTANTIATE_TEST_SUITE_P(Signals, FatalSignal, ::testing::Values(SIGTERM, SIGHUP),
+                         [](const ::testing::TestParamInfo<int>& i) { return std::string(i.param == SIGTERM ? "SIGTERM" : "SIGHUP"); });
 
 TEST(Signals, SigtermWhileRenderingEndsPromptlyAndLeavesNothing) {
   TempDir dir("sigterm-render");

@@ -49,7 +49,10 @@ const char* kRenderUsage =
     "  --polarization off  the non-polarising renderer (unpolarised Fresnel, polarisers as 50 % grey)\n"
     "  --fluorescence off  fluorescent materials reflect their elastic part only (the matrix diagonal)\n"
     "  --filter SPEC       camera filter, repeatable, replaces the scene camera's:\n"
-    "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n"
+    "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n";
+
+// After kRenderUsage in --help (docs/rendering.md, "Interrupting a render and output files").
+const char* kRenderOutputsHelp =
     "Output files are written to hidden temporaries (.NAME.stokes-tmp.PID) and renamed when\n"
     "complete; an output that is the same file as the scene is refused.\n"
     "Ctrl-C (SIGINT) while rendering: finishes the pass, writes what was rendered (marked\n"
@@ -65,6 +68,7 @@ int cmd_render(const std::vector<std::string>& argv) {
             {"--quiet", "--help", "--stokes", "--polvis"}, {"--filter"});
   if (args.flag("--help")) {
     std::fputs(kRenderUsage, stdout);
+    std::fputs(kRenderOutputsHelp, stdout);
     return 0;
   }
   if (args.positional().size() != 1) throw UsageError(std::string("stokes render needs one scene file\n") + kRenderUsage);
