@@ -173,7 +173,10 @@ struct Child {
   }
 };
 
-bool spawn(const std::vector<std::string>& args, const fs::path& out_file, const fs::path& err_file, Child* c) {
+// `ignored`: signals the child starts with ignored (as under nohup or in a script's
+// background job); the others start with their default disposition.
+bool spawn(const std::vector<std::string>& args, const fs::path& out_file, const fs::path& err_file, Child* c,
+           const std::vector<int>& ignored = {}) {
   std::string slave;
   if (err_file.empty()) {
     c->master = posix_openpt(O_RDWR | O_NOCTTY);
@@ -192,6 +195,7 @@ bool spawn(const std::vector<std::string>& args, const fs::path& out_file, const
   if (c->pid < 0) return false;
   if (c->pid == 0) {
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, SIG_DFL);  // not inherited as ignored
+    for (int sig : ignored) std::signal(sig, SIG_IGN);
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
@@ -572,6 +576,28 @@ TEST(Signals, SecondSigintDuringTheWriteRemovesTheTemporary) {
   EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGINT) << describe(st) << "\n" << c.err;
   EXPECT_EQ(entries(dir.path()), "(nothing)") << "the second SIGINT during the write of " << temp
                                               << " left files\n" << c.err;
+}
+
+TEST(Signals, StartedWithSigintAndSighupIgnoredSighupStaysIgnoredAndSigintStillKeepsTheRender) {
+  TempDir dir("ignored");
+  const fs::path exr = dir / "OUT.exr";
+  TempDir logs("ignored-logs");
+  Child c;
+  ASSERT_TRUE(spawn({"render", kLit.string(), "-o", exr.string(), "--res", "16x16", "--spp", "1000000"},
+                    logs / "out.txt", "", &c, {SIGINT, SIGHUP}));
+  ASSERT_TRUE(wait_until(&c, 90s, [&] { return contains(c.err, "Msamples/s"); })) << c.err;
+  ::kill(c.pid, SIGHUP);  // nohup: ignored
+  std::this_thread::sleep_for(300ms);
+  int st = 0;
+  ASSERT_EQ(waitpid(c.pid, &st, WNOHANG), 0) << "SIGHUP ended stokes under nohup: " << describe(st) << "\n" << c.err;
+  ::kill(c.pid, SIGINT);  // `kill -INT` on a script's background job: stop and keep
+  ASSERT_TRUE(wait_for_exit(&c, 30s, &st)) << c.err;
+  ASSERT_TRUE(WIFEXITED(st)) << describe(st) << "\n" << c.err;
+  EXPECT_EQ(WEXITSTATUS(st), 130) << c.err;
+  EXPECT_EQ(entries(dir.path()), "OUT.exr, OUT.png") << c.err;
+  const Exr e = read_exr(exr);
+  ASSERT_TRUE(e.ok) << e.error;
+  EXPECT_EQ(e.complete, "false");
 }
 
 // ---- 3b. temporaries of processes that could not clean up (SIGKILL) ------------------------------

@@ -36,8 +36,10 @@ const char* signal_name(int sig) {
 extern "C" void on_signal(int sig) {
   const int saved_errno = errno;
   if (sig == SIGINT && g_keep_on_sigint.load() && g_sigints.fetch_add(1) == 0) {
+    // the first Ctrl-C: finish the pass, write, exit 130
+    say("\nstokes: SIGINT: finishing the pass and writing what was rendered (Ctrl-C again abandons it)\n");
     errno = saved_errno;
-    return;  // the first Ctrl-C: finish the pass, write, exit 130
+    return;
   }
   const int removed = remove_temporaries_in_progress();
   say("\nstokes: ");
@@ -62,7 +64,9 @@ extern "C" void on_signal(int sig) {
 void install_signal_handlers() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
     struct sigaction old;
-    if (::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+    // nohup's SIGHUP stays ignored. SIGINT is handled even when the shell that started stokes
+    // in the background ignored it: `kill -INT` is how a script stops a render and keeps it.
+    if (sig == SIGHUP && ::sigaction(sig, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
     struct sigaction sa;
     std::memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;

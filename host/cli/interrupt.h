@@ -4,8 +4,10 @@
 // From install_signal_handlers() on (main(), before any command runs), SIGINT, SIGTERM and
 // SIGHUP remove every temporary output file in progress (remove_temporaries_in_progress(),
 // film/atomic_file.h) and end the process by the same signal, with its default disposition
-// (a shell shows status 128 + N: 130, 143, 129). A signal ignored when stokes started (nohup,
-// a background job) stays ignored.
+// (a shell shows status 128 + N: 130, 143, 129). SIGHUP ignored when stokes started (nohup)
+// stays ignored; SIGINT and SIGTERM are handled even if they were ignored (a script's
+// background job starts with SIGINT ignored, and `kill -INT` still stops its render and
+// keeps it).
 //
 // While a KeepRenderOnSigint is alive (the rendering and writing of `stokes render`), the
 // first SIGINT only asks to stop: sigint_requested() turns true and the render finishes its
