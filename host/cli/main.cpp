@@ -35,16 +35,13 @@ const char* kUsage =
     "output included), 2 bad usage or no usable OpenCL device; stokes render: 130 after Ctrl-C\n"
     "(the partial image written), or ended by SIGINT/SIGTERM/SIGHUP (see stokes render --help).\n";
 
-}  // namespace
-
-namespace {
-
 int run(std::vector<std::string> args);
 
 }  // namespace
 
-// Every command's output on stdout is checked once it is done: a full disk or a closed
-// pipe makes the command fail (status 1) even when everything else went well.
+// Every command's output on stdout is checked once it is done: a full disk or a failing
+// device makes the command fail (status 1) even when everything else went well. (A pipe
+// closed by its reader ends the process by SIGPIPE, as usual.)
 int main(int argc, char** argv) {
   stokes::cli::install_signal_handlers();
   int status = run(std::vector<std::string>(argv + 1, argv + argc));

@@ -1,6 +1,7 @@
 #pragma once
 // The checks every command runs on the files it will write, before doing any work.
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace stokes::cli {
