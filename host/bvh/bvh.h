@@ -27,6 +27,8 @@ struct BvhStats {
   size_t leaves = 0;
   size_t packs = 0;
   double pack_fill = 0.0;  // used lanes / all lanes
+  int binary_depth = 0;    // levels of the binary tree below its root on the longest path
+                           // (at most 48 + log2(triangles): bvh_build.cpp, kMaxSahDepth)
   int wide_depth = 0;      // levels of wide nodes on the longest path
   int stack_size = 0;      // traversal stack entries the kernels need for this tree
   double sah_cost = 0.0;   // SAH cost of the wide tree (root area = 1)
@@ -40,6 +42,14 @@ struct Bvh {
   BvhStats stats;
 };
 
+// The most triangles a BVH holds: a leaf reference stores its first pack in 29 bits.
+constexpr size_t kMaxBvhTriangles = size_t(1) << 29;  // packs <= triangles
+
+// Triangles with a non-finite vertex, zero area or so thin that their normal is noise are
+// left out (BvhStats::degenerate_dropped); nothing the positions hold (NaN, ±inf, values
+// near ±FLT_MAX, centroids closer than the binning can divide) makes the build fail or the
+// tree deeper than BvhStats::binary_depth says. Throws InputError when a triangle refers
+// to a vertex beyond `positions` or there are more than kMaxBvhTriangles.
 Bvh build_bvh(const std::vector<glm::vec3>& positions, const std::vector<Triangle>& triangles,
               const BvhBuildOptions& options = {});
 

@@ -9,6 +9,7 @@
 #include <limits>
 #include <thread>
 
+#include "common/error.h"
 #include "kernels/shared/bvh_layout.h"
 
 namespace stokes {
@@ -41,6 +42,47 @@ struct BinaryNode {
 
 int packs_for(uint32_t n) { return (int)((n + BVH_PACK_WIDTH - 1) / BVH_PACK_WIDTH); }
 
+// The binning of one axis of a node's centroid bounds [lo, hi]: bin = (m·c − m·lo)·scale,
+// one function for the split search and the partition (bin_index). m is 1 unless hi − lo
+// overflows (coordinates near ±FLT_MAX), then ½, so that the extent is finite; an extent so
+// small that nb / extent overflows (centroids closer than ~1e-37) cannot be divided into
+// bins: the axis is not usable, like an axis of equal centroids.
+struct AxisBins {
+  float m = 1.0f, lo = 0.0f, scale = 0.0f;
+  bool usable = false;
+};
+
+AxisBins axis_bins(float lo, float hi, int nb) {
+  AxisBins a;
+  if (!(hi > lo)) return a;  // equal centroids (or NaN): nothing to split along this axis
+  float extent = hi - lo;
+  if (!std::isfinite(extent)) {
+    a.m = 0.5f;
+    extent = 0.5f * hi - 0.5f * lo;
+  }
+  const float scale = (float)nb / extent;
+  if (!std::isfinite(scale) || !(extent > 0.0f)) return a;
+  a.lo = a.m * lo;
+  a.scale = scale;
+  a.usable = true;
+  return a;
+}
+
+// The bin of centroid coordinate c, clamped to 0 .. nb − 1 whatever c is (a NaN goes to bin
+// 0: the comparisons are false, and no float is converted to int outside its range).
+int bin_index(float c, const AxisBins& a, int nb) {
+  const float x = (a.m * c - a.lo) * a.scale;
+  if (!(x > 0.0f)) return 0;
+  if (!(x < (float)(nb - 1))) return nb - 1;
+  return (int)x;
+}
+
+// Binary levels split by the SAH at most; deeper, a node is split at the median of its
+// centroids along their widest axis, which halves it, so that a tree is at most
+// kMaxSahDepth + log2(triangles) levels deep whatever the input (the traversal stack and
+// the recursion of the build grow with the depth). Real scenes stay far above it.
+constexpr int kMaxSahDepth = 48;
+
 class BinaryBuilder {
  public:
   BinaryBuilder(std::vector<Ref>& refs, const BvhBuildOptions& o, unsigned threads)
@@ -60,16 +102,21 @@ class BinaryBuilder {
     out.push_back(node);
     if (count <= 1) return index;
 
-    const float leaf_cost = opt_.pack_cost * packs_for(count) * node.box.area();
-    uint32_t mid = 0;
-    float split_cost = std::numeric_limits<float>::infinity();
-    find_split(first, count, centroids, node.box.area(), &mid, &split_cost);
     const bool must_split = (int)count > opt_.max_leaf_triangles;
-    if (!std::isfinite(split_cost) || (!must_split && leaf_cost <= split_cost)) {
+    uint32_t mid = 0;
+    if (depth >= kMaxSahDepth) {
       if (!must_split) return index;
-      mid = first + count / 2;  // all centroids equal (or no valid split): split the list in half
-      std::nth_element(refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
-                       [](const Ref& a, const Ref& b) { return a.prim < b.prim; });
+      mid = median_split(first, count, centroids);
+    } else {
+      const float leaf_cost = opt_.pack_cost * packs_for(count) * node.box.area();
+      float split_cost = std::numeric_limits<float>::infinity();
+      find_split(first, count, centroids, node.box.area(), &mid, &split_cost);
+      if (!std::isfinite(split_cost) || (!must_split && leaf_cost <= split_cost)) {
+        if (!must_split) return index;
+        mid = first + count / 2;  // all centroids equal (or no valid split): split the list in half
+        std::nth_element(refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
+                         [](const Ref& a, const Ref& b) { return a.prim < b.prim; });
+      }
     }
 
     const uint32_t nl = mid - first, nr = count - nl;
@@ -90,8 +137,12 @@ class BinaryBuilder {
     }
     out[index].left = left;
     out[index].right = right;
+    for (int d = max_depth_.load(); d < depth + 1 && !max_depth_.compare_exchange_weak(d, depth + 1);) {
+    }
     return index;
   }
+
+  int max_depth() const { return max_depth_.load(); }
 
  private:
   static int append(std::vector<BinaryNode>& out, const std::vector<BinaryNode>& sub, int root) {
@@ -117,13 +168,12 @@ class BinaryBuilder {
     std::vector<float> right_area(nb);
     std::vector<uint32_t> right_count(nb);
     for (int axis = 0; axis < 3; ++axis) {
-      const float lo = centroids.lo[axis], hi = centroids.hi[axis];
-      if (!(hi > lo)) continue;
-      const float scale = nb / (hi - lo);
+      const AxisBins bins = axis_bins(centroids.lo[axis], centroids.hi[axis], nb);
+      if (!bins.usable) continue;
       std::fill(bin_box.begin(), bin_box.end(), Box());
       std::fill(bin_count.begin(), bin_count.end(), 0u);
       for (uint32_t i = first; i < first + count; ++i) {
-        int b = std::min(nb - 1, (int)((refs_[i].centroid[axis] - lo) * scale));
+        const int b = bin_index(refs_[i].centroid[axis], bins, nb);
         bin_box[b].grow(refs_[i].box);
         bin_count[b]++;
       }
@@ -153,18 +203,33 @@ class BinaryBuilder {
     }
     *cost_out = best_cost;
     if (best_axis < 0) return;
-    const float lo = centroids.lo[best_axis], hi = centroids.hi[best_axis];
-    const float scale = nb / (hi - lo);
+    const AxisBins bins = axis_bins(centroids.lo[best_axis], centroids.hi[best_axis], nb);
     auto it = std::partition(refs_.begin() + first, refs_.begin() + first + count, [&](const Ref& r) {
-      return std::min(nb - 1, (int)((r.centroid[best_axis] - lo) * scale)) <= best_bin;
+      return bin_index(r.centroid[best_axis], bins, nb) <= best_bin;
     });
     *mid_out = (uint32_t)(it - refs_.begin());
+  }
+
+  // Splits refs_[first, first+count) at its median along the widest axis of the centroid
+  // bounds (ties by triangle index, so the tree does not depend on the input order beyond
+  // it); returns the start of the right half.
+  uint32_t median_split(uint32_t first, uint32_t count, const Box& centroids) {
+    const glm::vec3 e = 0.5f * centroids.hi - 0.5f * centroids.lo;  // (halves: finite)
+    const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
+    const uint32_t mid = first + count / 2;
+    std::nth_element(refs_.begin() + first, refs_.begin() + mid, refs_.begin() + first + count,
+                     [axis](const Ref& a, const Ref& b) {
+                       const float ca = a.centroid[axis], cb = b.centroid[axis];
+                       return ca < cb || (ca == cb && a.prim < b.prim);
+                     });
+    return mid;
   }
 
   std::vector<Ref>& refs_;
   const BvhBuildOptions& opt_;
   unsigned threads_;
   std::atomic<int> active_{1};
+  std::atomic<int> max_depth_{0};
 };
 
 // Collapses the binary tree into 8-wide nodes and 4-triangle packs.
@@ -315,10 +380,19 @@ Bvh build_bvh(const std::vector<glm::vec3>& positions, const std::vector<Triangl
   Bvh bvh;
   bvh.stats.input_triangles = triangles.size();
   bvh.stats.threads = threads;
+  // a leaf reference holds its first pack in 29 bits (bvh_layout.h), a pack lane the
+  // triangle as an int32
+  if (triangles.size() > kMaxBvhTriangles)
+    throw InputError("the scene has " + std::to_string(triangles.size()) + " triangles; the BVH holds at most " +
+                     std::to_string(kMaxBvhTriangles));
   std::vector<Ref> refs;
   refs.reserve(triangles.size());
   for (uint32_t i = 0; i < triangles.size(); ++i) {
     const Triangle& t = triangles[i];
+    for (uint32_t v : t.v)
+      if (v >= positions.size())
+        throw InputError("triangle " + std::to_string(i) + " refers to vertex " + std::to_string(v) +
+                         " but there are only " + std::to_string(positions.size()) + " vertices");
     const glm::vec3 &a = positions[t.v[0]], &b = positions[t.v[1]], &c = positions[t.v[2]];
     if (degenerate(a, b, c)) {
       bvh.stats.degenerate_dropped++;
@@ -328,7 +402,7 @@ Bvh build_bvh(const std::vector<glm::vec3>& positions, const std::vector<Triangl
     r.box.grow(a);
     r.box.grow(b);
     r.box.grow(c);
-    r.centroid = (r.box.lo + r.box.hi) * 0.5f;
+    r.centroid = 0.5f * r.box.lo + 0.5f * r.box.hi;  // = (lo + hi) / 2, which could overflow
     r.prim = i;
     refs.push_back(r);
   }
@@ -340,6 +414,7 @@ Bvh build_bvh(const std::vector<glm::vec3>& positions, const std::vector<Triangl
   } else {
     BinaryBuilder builder(refs, opt, threads);
     builder.build(0, (uint32_t)refs.size(), binary, 0);
+    bvh.stats.binary_depth = builder.max_depth();
   }
   bvh.stats.binary_nodes = binary.size();
 
