@@ -1,8 +1,14 @@
 #include "device/device.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <sstream>
 
 #include "common/error.h"
@@ -28,6 +34,44 @@ std::string type_name(cl_device_type t) {
   if (t & CL_DEVICE_TYPE_CPU) return "CPU";
   if (t & CL_DEVICE_TYPE_ACCELERATOR) return "accelerator";
   return "other";
+}
+
+namespace fs = std::filesystem;
+
+bool is_pocl(const std::string& platform_name) {
+  const std::string p = lower(platform_name);
+  return p.find("portable computing language") != std::string::npos || p.find("pocl") != std::string::npos;
+}
+
+// The directory PoCL keeps its kernel cache in, by its own rule (lib/CL/pocl_cache.c):
+// $POCL_CACHE_DIR, else $XDG_CACHE_HOME/pocl/kcache, else $HOME/.cache/pocl/kcache.
+fs::path pocl_cache_dir() {
+  if (const char* d = std::getenv("POCL_CACHE_DIR"); d && *d) return d;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "pocl" / "kcache";
+  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "pocl" / "kcache";
+  return "/tmp/POCL_CACHE";
+}
+
+// Why files cannot be made in `dir` ("" when they can): it is created when missing, and a
+// file is made in it and removed.
+std::string unwritable_reason(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return "cannot create it: " + ec.message();
+  const fs::path probe = dir / (".stokes-write-test-" + std::to_string(getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+  if (fd < 0) return "cannot create a file in it: " + std::string(std::strerror(errno));
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return "";
+}
+
+std::string pocl_cache_problem() {
+  const fs::path dir = pocl_cache_dir();
+  const std::string why = unwritable_reason(dir);
+  if (why.empty()) return "";
+  return "PoCL's kernel cache directory " + dir.string() + " is not writable (" + why +
+         "): set POCL_CACHE_DIR to a writable directory";
 }
 
 void point_pocl_cache_at_stokes_cache() {
@@ -75,6 +119,15 @@ std::string cl_error_name(cl_int code) {
   }
 }
 
+bool is_out_of_memory(cl_int code) {
+  return code == CL_MEM_OBJECT_ALLOCATION_FAILURE || code == CL_OUT_OF_RESOURCES || code == CL_OUT_OF_HOST_MEMORY ||
+         code == CL_INVALID_BUFFER_SIZE;
+}
+
+std::string kernel_cache_problem(const DeviceInfo& device) {
+  return is_pocl(device.platform_name) ? pocl_cache_problem() : "";
+}
+
 std::vector<DeviceInfo> list_devices() {
   point_pocl_cache_at_stokes_cache();
   std::vector<cl::Platform> platforms;
@@ -88,12 +141,27 @@ std::vector<DeviceInfo> list_devices() {
         "no OpenCL platform found: install an OpenCL driver (for the CPU: apt-get install "
         "pocl-opencl-icd)");
   std::vector<DeviceInfo> out;
+  std::string cache_problem;  // why PoCL reported no device, when it is its kernel cache
   for (auto& p : platforms) {
     std::vector<cl::Device> devices;
     try {
       p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
     } catch (const cl::Error&) {
-      continue;  // a platform without devices reports CL_DEVICE_NOT_FOUND
+      devices.clear();
+    }
+    if (devices.empty()) {
+      // a platform without devices reports CL_DEVICE_NOT_FOUND; so does PoCL when it
+      // cannot make its kernel cache directory
+      std::string name;
+      try {
+        name = trim(p.getInfo<CL_PLATFORM_NAME>());
+      } catch (const cl::Error&) {
+      }
+      if (is_pocl(name) && cache_problem.empty()) {
+        const std::string why = pocl_cache_problem();
+        if (!why.empty()) cache_problem = "the OpenCL platform '" + name + "' reports no device because " + why;
+      }
+      continue;
     }
     for (auto& d : devices) {
       DeviceInfo info;
@@ -113,6 +181,7 @@ std::vector<DeviceInfo> list_devices() {
       out.push_back(info);
     }
   }
+  if (out.empty() && !cache_problem.empty()) throw DeviceError(cache_problem);
   if (out.empty())
     throw DeviceError("no OpenCL device found on any of the " + std::to_string(platforms.size()) +
                       " OpenCL platform(s)");
@@ -152,25 +221,59 @@ ComputeDevice::ComputeDevice(const DeviceInfo& info) : info_(info) {
   }
 }
 
+namespace {
+
+std::string mib(uint64_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; }
+
+// What a buffer's release gives back to its device's count of live bytes.
+struct BufferRelease {
+  std::shared_ptr<std::atomic<uint64_t>> live;
+  uint64_t bytes;
+};
+
+void CL_CALLBACK release_buffer(cl_mem, void* user) {
+  BufferRelease* r = static_cast<BufferRelease*>(user);
+  r->live->fetch_sub(r->bytes);
+  delete r;
+}
+
+}  // namespace
+
+void ComputeDevice::check_fits(uint64_t bytes, uint64_t largest, const std::string& what) const {
+  if (info_.max_allocation > 0 && largest > info_.max_allocation)
+    throw DeviceError("out of device memory: " + what + " needs " + mib(largest) + " in one buffer but '" +
+                      info_.name + "' allows at most " + mib(info_.max_allocation) + " per buffer");
+  const uint64_t global = info_.global_memory, live = live_bytes_->load();
+  if (global > 0 && bytes > global - std::min(live, global))
+    throw DeviceError("out of device memory: " + what + " needs " + mib(bytes) + " but only " +
+                      mib(global - std::min(live, global)) + " of the " + mib(global) + " of '" + info_.name +
+                      "' are left (" + mib(live) + " in other buffers)");
+}
+
 cl::Buffer ComputeDevice::buffer(size_t bytes, const std::string& what, cl_mem_flags flags) {
   const size_t size = std::max<size_t>(bytes, 16);
-  auto mib = [](size_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
-  if (size > info_.max_allocation)
-    throw DeviceError("out of device memory: " + what + " needs " + mib(size) + " but '" + info_.name +
-                      "' allows at most " + mib(info_.max_allocation) + " per buffer");
+  check_fits(size, size, what);
+  cl::Buffer b;
   try {
-    return cl::Buffer(context_, flags, size);
+    b = cl::Buffer(context_, flags, size);
   } catch (const cl::Error& e) {
     throw DeviceError("out of device memory allocating " + what + " (" + mib(size) + ") on '" + info_.name +
                       "': " + cl_error_name(e.err()));
   }
+  BufferRelease* r = new BufferRelease{live_bytes_, size};
+  if (clSetMemObjectDestructorCallback(b(), release_buffer, r) == CL_SUCCESS)
+    live_bytes_->fetch_add(size);
+  else
+    delete r;  // not counted: the check sees less than there is
+  return b;
 }
 
 void ComputeDevice::write(cl::Buffer& b, const void* src, size_t bytes, const std::string& what) {
   try {
     queue_.enqueueWriteBuffer(b, CL_TRUE, 0, bytes, src);
   } catch (const cl::Error& e) {
-    throw DeviceError("cannot upload " + what + " to '" + info_.name + "': " + cl_error_name(e.err()));
+    throw DeviceError((is_out_of_memory(e.err()) ? "out of device memory: " : "") + std::string("cannot upload ") +
+                      what + " (" + mib(bytes) + ") to '" + info_.name + "': " + cl_error_name(e.err()));
   }
 }
 
@@ -186,7 +289,10 @@ void ComputeDevice::finish() {
   try {
     queue_.finish();
   } catch (const cl::Error& e) {
-    throw DeviceError("OpenCL device '" + info_.name + "' failed: " + cl_error_name(e.err()));
+    throw DeviceError("OpenCL device '" + info_.name + "' failed: " + cl_error_name(e.err()) +
+                      (is_out_of_memory(e.err()) ? " (out of device memory: " + mib(allocated_bytes()) +
+                                                       " in buffers)"
+                                                 : std::string()));
   }
 }
 

@@ -2,7 +2,9 @@
 // OpenCL platform and device choice, and the context + in-order profiling queue that
 // every stage uses. Errors are DeviceError with one readable sentence.
 #include <CL/opencl.hpp>
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,9 +26,15 @@ struct DeviceInfo {
 };
 
 // Every device of every platform, in platform order. Throws DeviceError when there is no
-// platform or no device. Points PoCL's kernel cache at the per-user stokes cache unless
-// POCL_CACHE_DIR is already set.
+// platform or no device (naming PoCL's kernel cache directory when PoCL reports no device
+// because that directory is not writable). Points PoCL's kernel cache at the per-user
+// stokes cache unless POCL_CACHE_DIR is already set.
 std::vector<DeviceInfo> list_devices();
+
+// "" when the device's platform has no kernel cache of its own or its cache directory is
+// writable; otherwise why not, in one sentence that names the directory and what to do
+// (PoCL: $POCL_CACHE_DIR, else its default under $XDG_CACHE_HOME or $HOME).
+std::string kernel_cache_problem(const DeviceInfo& device);
 
 // `spec` empty: the first GPU, else the first CPU, else the first device.
 // Otherwise an index into list_devices() or a case-insensitive substring of the device
@@ -42,8 +50,17 @@ class ComputeDevice {
   cl::CommandQueue& queue() { return queue_; }
 
   // A device buffer of `bytes`; throws DeviceError naming `what` and the size when the
-  // device is out of memory. Zero-sized requests allocate a tiny buffer.
+  // device is out of memory: checked before allocating against CL_DEVICE_MAX_MEM_ALLOC_SIZE
+  // and against the global memory the device's live buffers leave (some drivers allocate
+  // only at first use, where a failure could no longer name the buffer), and after, for
+  // the driver's own refusal. Zero-sized requests allocate a tiny buffer.
   cl::Buffer buffer(size_t bytes, const std::string& what, cl_mem_flags flags = CL_MEM_READ_WRITE);
+  // Throws the same DeviceError as buffer() when `bytes` more (in buffers of at most
+  // `largest` bytes each) would not fit: for checking a set of buffers before any of them
+  // is allocated.
+  void check_fits(uint64_t bytes, uint64_t largest, const std::string& what) const;
+  // Bytes held by the live buffers made through buffer().
+  uint64_t allocated_bytes() const { return live_bytes_->load(); }
   template <class T>
   cl::Buffer upload(const std::vector<T>& data, const std::string& what,
                     cl_mem_flags flags = CL_MEM_READ_ONLY) {
@@ -65,9 +82,14 @@ class ComputeDevice {
   DeviceInfo info_;
   cl::Context context_;
   cl::CommandQueue queue_;
+  // shared with the buffers' release callbacks, which may outlive the device
+  std::shared_ptr<std::atomic<uint64_t>> live_bytes_ = std::make_shared<std::atomic<uint64_t>>(0);
 };
 
 // "CL_OUT_OF_RESOURCES (-5)" style name of an OpenCL error code.
 std::string cl_error_name(cl_int code);
+// True for the codes a driver reports when memory runs out (CL_MEM_OBJECT_ALLOCATION_FAILURE,
+// CL_OUT_OF_RESOURCES, CL_OUT_OF_HOST_MEMORY, CL_INVALID_BUFFER_SIZE).
+bool is_out_of_memory(cl_int code);
 
 }  // namespace stokes

@@ -86,11 +86,16 @@ BuiltProgram build_program(ComputeDevice& device, const fs::path& file, const Pr
   try {
     built.program.build(std::vector<cl::Device>{device.info().device}, flags.c_str());
   } catch (const cl::BuildError& e) {
+    // PoCL fails a build it cannot cache as if the compiler had rejected the source
+    const std::string cache = kernel_cache_problem(device.info());
+    if (!cache.empty()) throw DeviceError("cannot build " + built.file + " on '" + device.info().name + "': " + cache);
     std::string log;
     for (const auto& [dev, text] : e.getBuildLog()) log += text;
     throw DeviceError("the OpenCL compiler of '" + device.info().name + "' rejected " + built.file + " (" +
                       flags + "):\n" + log);
   } catch (const cl::Error& e) {
+    const std::string cache = kernel_cache_problem(device.info());
+    if (!cache.empty()) throw DeviceError("cannot build " + built.file + " on '" + device.info().name + "': " + cache);
     std::string log = built.program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device.info().device);
     throw DeviceError("building " + built.file + " on '" + device.info().name + "' failed: " +
                       cl_error_name(e.err()) + "\n" + log);

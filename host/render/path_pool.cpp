@@ -1,5 +1,7 @@
 #include "render/path_pool.h"
 
+#include <algorithm>
+
 namespace stokes {
 
 namespace {
@@ -58,6 +60,15 @@ PathPool::PathPool(ComputeDevice& device, size_t paths, int nwl, bool pol, int n
     return device.buffer(f.element_bytes * f.elements, std::string("the path pool's ") + f.name);
   };
   const std::vector<Field> all = fields();
+  // all of it checked before any of it is allocated: the buffer that cannot be, by name
+  const std::string paths_text = " (" + std::to_string(paths) + " paths)";
+  uint64_t total = 0;
+  for (const Field& f : all) {
+    const uint64_t b = std::max<uint64_t>(f.element_bytes * f.elements, 16);
+    device.check_fits(b, b, std::string("the path pool's ") + f.name + paths_text);
+    total += b;
+  }
+  device.check_fits(total, 0, "the path pool" + paths_text);
   size_t i = 0;
 #define STOKES_POOL_ALLOCATE_(name, type, extent, state) name = make(all[i++]);
   STOKES_POOL_FIELDS(STOKES_POOL_ALLOCATE_)

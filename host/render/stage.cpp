@@ -31,7 +31,11 @@ void Launcher::launch(cl::Kernel& k, const std::string& name, size_t items, size
     device_.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), cl::NDRange(local), nullptr, &e);
   } catch (const cl::Error& err) {
     throw DeviceError("cannot launch kernel " + name + " on '" + device_.info().name + "': " +
-                      cl_error_name(err.err()));
+                      cl_error_name(err.err()) +
+                      (is_out_of_memory(err.err()) ? " (out of device memory: " +
+                                                         std::to_string(device_.allocated_bytes() >> 20) +
+                                                         " MiB in buffers)"
+                                                   : std::string()));
   }
   launched_ += global;
   pending_.emplace_back(name, e);
