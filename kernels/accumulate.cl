@@ -11,6 +11,10 @@
  * XYZ receives ∫ L x̄ dλ / ∫ ȳ dλ (a constant spectral radiance 1 has Y = 1).
  * With Stokes output every pixel holds STOKES_ROWS components (S0..S3) of both.
  *
+ * A sample any of whose additions (any wavelength, any Stokes component) is NaN or
+ * infinite is left out whole and counted (film_counters[FILM_NONFINITE_SAMPLES]): the film
+ * only ever receives finite values.
+ *
  * A fluorescent path's radiance is on its light side; its camera-side radiance is formed
  * here, once per path (shared/path_state.h): R_c,i + a_c,i Σ_j C_ij L_j at the camera's
  * wavelengths λ_i (N² work, in its own kernel over those paths only). */
@@ -39,25 +43,56 @@ inline FilmLanes film_lanes(const float* lambda, WAVEFRONT_PARAMS) {
   return f;
 }
 
-/* Adds component c of a path's radiance L_k at the batch's wavelengths to its pixel. */
-inline void film_add(uint pixel, int c, const FilmLanes* fl, const float* L, WAVEFRONT_PARAMS) {
+/* What component c of a path's radiance adds to its pixel: each lane's share of its band
+ * and the XYZ sums. */
+typedef struct {
+  float band[STOKES_NWL]; /* lane k's addition to band fl->band[k] */
+  int on[STOKES_NWL];     /* lane k carries something */
+  float x, y, z;          /* Σ_k w_k x̄(λ_k), ... (before the 1 / ∫ ȳ dλ) */
+  int live;               /* some lane carries something (else nothing is added) */
+} FilmAdd;
+
+/* The film's additions of component c of a path's radiance L_k at the batch's wavelengths;
+ * 0 when any of them (any lane, or XYZ) is NaN or infinite: then the whole sample is left
+ * out (accumulate's callers), whatever the other components hold. */
+inline int film_weigh(const FilmLanes* fl, const float* L, FilmAdd* a, WAVEFRONT_PARAMS) {
   const floatN Ln = vloadN(0, L);
-  /* lanes that carry nothing (or a non-finite value) add nothing */
-  const intN live = Ln != 0.0f && isfinite(Ln);
-  if (!any(live)) return;
+  const intN live = Ln != 0.0f; /* lanes that carry nothing add nothing (NaN != 0: live) */
+  a->live = any(live);
+  if (!a->live) return 1;
   const floatN w = select((floatN)(0.0f), Ln * fl->inv_np, live);
-  int on[STOKES_NWL];
   float wk[STOKES_NWL];
-  vstoreN(live, 0, on);
+  vstoreN(live, 0, a->on);
   vstoreN(w, 0, wk);
+  int finite = 1;
+  for (int k = 0; k < STOKES_NWL; ++k) {
+    a->band[k] = wk[k] / band_step;
+    finite &= isfinite(a->band[k]);
+  }
+  /* (scaled by inv_y_integral where they are added, in one expression as always: the
+   * compiler may fuse that product into the addition) */
+  a->x = lanes_sum(w * fl->x);
+  a->y = lanes_sum(w * fl->y);
+  a->z = lanes_sum(w * fl->z);
+  return finite && isfinite(a->x * inv_y_integral) && isfinite(a->y * inv_y_integral) &&
+         isfinite(a->z * inv_y_integral);
+}
+
+/* Adds component c (weighed by film_weigh) to its pixel. */
+inline void film_add(uint pixel, int c, const FilmLanes* fl, const FilmAdd* a, WAVEFRONT_PARAMS) {
+  if (!a->live) return;
   global float* bands = film_bands + ((size_t)pixel * STOKES_ROWS + c) * band_count;
   for (int k = 0; k < STOKES_NWL; ++k)
-    if (on[k] && fl->band[k] >= 0 && fl->band[k] < band_count) bands[fl->band[k]] += wk[k] / band_step;
+    if (a->on[k] && fl->band[k] >= 0 && fl->band[k] < band_count) bands[fl->band[k]] += a->band[k];
   const size_t o = ((size_t)pixel * STOKES_ROWS + c) * 3;
-  film_xyz[o + 0] += lanes_sum(w * fl->x) * inv_y_integral;
-  film_xyz[o + 1] += lanes_sum(w * fl->y) * inv_y_integral;
-  film_xyz[o + 2] += lanes_sum(w * fl->z) * inv_y_integral;
+  film_xyz[o + 0] += a->x * inv_y_integral;
+  film_xyz[o + 1] += a->y * inv_y_integral;
+  film_xyz[o + 2] += a->z * inv_y_integral;
 }
+
+/* A sample with a value that is not finite: not added (neither its radiance nor its count:
+ * the pixel's mean is over the samples that were; host/render/device_film.cpp), counted. */
+inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NONFINITE_SAMPLES]); }
 
 /* A finished path's pixel has one more sample. (Its slot, still in the finished queue, is
  * where generate starts a new path next bounce.) */
@@ -79,10 +114,17 @@ kernel void accumulate_film(WAVEFRONT_PARAMS) {
   float lambda[STOKES_NWL], L[STOKES_NWL];
   vstoreN(vloadN(i, path_lambda), 0, lambda);
   const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
+  FilmAdd add[STOKES_ROWS];
+  int finite = 1;
   for (int c = 0; c < STOKES_ROWS; ++c) {
     vstoreN(vloadN((size_t)i * STOKES_ROWS + c, path_radiance), 0, L);
-    film_add(path_pixel[i], c, &fl, L, WAVEFRONT_ARGS);
+    finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
+  if (!finite) {
+    sample_dropped(WAVEFRONT_ARGS);
+    return;
+  }
+  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
 }
 
@@ -110,11 +152,18 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
     light_side[k] = s;
   }
   const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
+  FilmAdd add[STOKES_ROWS];
+  int finite = 1;
   for (int c = 0; c < STOKES_ROWS; ++c) {
     for (int k = 0; k < STOKES_NWL; ++k)
       L[k] = fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k];
-    film_add(path_pixel[i], c, &fl, L, WAVEFRONT_ARGS);
+    finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
+  if (!finite) {
+    sample_dropped(WAVEFRONT_ARGS);
+    return;
+  }
+  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
 }
 #endif

@@ -9,6 +9,16 @@
  * Closest hit keeps a stack of (node, entry distance); hit children are pushed far to
  * near so the nearest is visited first, and popped entries beyond the best hit so far
  * are skipped. Triangles are tested 4 at a time (Möller–Trumbore in float4 lanes).
+ *
+ * Only a traceable ray (ray_traceable: finite origin, finite non-zero direction) is
+ * traversed; any other gets no hit without touching the tree. That is what bounds the
+ * loops: with a NaN in the ray every slab distance is NaN, fmin/fmax drop them all and
+ * every slot, the unused ones (child 0, the root) included, would test as hit, so the
+ * traversal would re-enter the root until the stack overflowed. For a traceable ray an
+ * unused slot's planes give ±inf (never NaN: the origin is finite and 1/d is non-zero,
+ * since |d|² is finite), the tree is entered only downwards, and each level leaves at most
+ * BVH_WIDTH − 1 entries on the stack: (BVH_WIDTH − 1) · depth + 2 entries, what the host
+ * compiles BVH_STACK_SIZE to (host/bvh: BvhStats::stack_size), always suffice.
  */
 #ifndef STOKES_BVH_TRAVERSAL_H
 #define STOKES_BVH_TRAVERSAL_H
@@ -16,12 +26,21 @@
 #include "config.h"
 #include "shared/bvh_layout.h"
 #include "shared/path_state.h"
+#include "shared/wavefront_params.h"
 
 typedef struct {
   float t;   /* distance along the (not necessarily unit) direction */
   int prim;  /* triangle index, HIT_NONE when nothing was hit */
   float u, v; /* barycentrics of v1 and v2 */
 } Hit;
+
+/* A ray the traversal accepts: origin finite, direction finite and not zero (|d|² finite
+ * and positive, which also keeps every 1/d component non-zero). tmin and tmax may be
+ * anything (tmax is INFINITY for extension rays). */
+inline bool ray_traceable(float3 o, float3 d) {
+  const float dd = dot(d, d);
+  return all(isfinite(o)) && isfinite(dd) && dd > 0.0f;
+}
 
 /* The candidate hits of one pack: per-lane t, u, v and a lane mask of valid hits in
  * (tmin, tmax). */
@@ -91,6 +110,7 @@ inline Hit bvh_closest_hit(global const float* nodes, global const float* packs,
   best.prim = HIT_NONE;
   best.u = 0.0f;
   best.v = 0.0f;
+  if (!ray_traceable(o, d)) return best;
   const BoxRay r = box_ray_make(o, d);
 
   int stack_ref[BVH_STACK_SIZE];
@@ -165,9 +185,11 @@ inline Hit bvh_closest_hit(global const float* nodes, global const float* packs,
   }
 }
 
-/* True when anything lies on the ray strictly between tmin and tmax. */
+/* True when anything lies on the ray strictly between tmin and tmax (false for a ray
+ * that is not traceable: the callers decide what such a ray means). */
 inline bool bvh_any_hit(global const float* nodes, global const float* packs, float3 o, float3 d,
                         float tmin, float tmax) {
+  if (!ray_traceable(o, d)) return false;
   const BoxRay r = box_ray_make(o, d);
   int stack_ref[BVH_STACK_SIZE];
   int sp = 0;
@@ -198,6 +220,19 @@ inline bool bvh_any_hit(global const float* nodes, global const float* packs, fl
     if (sp == 0) return false;
     ref = stack_ref[--sp];
   }
+}
+
+/* A shadow ray (origin xyz, w = tmin; direction xyz, w = tmax) reaches its light: nothing
+ * in between, and the ray is traceable. One that is not (say, a light point on the origin)
+ * is counted in film_counters[FILM_INVALID_RAYS] and reported blocked, so its light is not
+ * added. */
+inline bool shadow_ray_clear(global const float* nodes, global const float* packs, float4 o, float4 d,
+                             global uint* film_counters) {
+  if (!ray_traceable(o.xyz, d.xyz)) {
+    atomic_inc(&film_counters[FILM_INVALID_RAYS]);
+    return false;
+  }
+  return !bvh_any_hit(nodes, packs, o.xyz, d.xyz, o.w, d.w);
 }
 
 #endif

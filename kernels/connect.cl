@@ -1,7 +1,8 @@
 /* Wavefront stage 5, connect: the shadow rays of next-event estimation. An unoccluded ray
  * adds its contribution to its path's radiance (or, for a ray from a fluorescent vertex
  * marked ~path, to the camera-side radiance of the fluorescent state). One shadow ray per
- * path per bounce, so no two work-items touch the same path.
+ * path per bounce, so no two work-items touch the same path. A shadow ray that cannot be
+ * traced (shadow_ray_clear) adds nothing.
  *
  * connect_any_hit is the same traversal without the path tracer: visibility only, for the
  * traversal tests and benchmarks. */
@@ -13,7 +14,7 @@ kernel void connect_shadow_rays(WAVEFRONT_PARAMS) {
   if (i >= queue_counts[QUEUE_SHADOW]) return;
   const float4 o = shadow_o[i];
   const float4 d = shadow_d[i];
-  if (bvh_any_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w)) return;
+  if (!shadow_ray_clear(bvh_nodes, bvh_packs, o, d, film_counters)) return;
   int path = shadow_path[i];
   global float* target = path_radiance;
 #if STOKES_FLUORESCENCE
@@ -31,5 +32,5 @@ kernel void connect_any_hit(WAVEFRONT_PARAMS) {
   if (i >= queue_counts[QUEUE_SHADOW]) return;
   const float4 o = shadow_o[i];
   const float4 d = shadow_d[i];
-  shadow_visible[i] = bvh_any_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w) ? 0u : 1u;
+  shadow_visible[i] = shadow_ray_clear(bvh_nodes, bvh_packs, o, d, film_counters) ? 1u : 0u;
 }

@@ -58,7 +58,7 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
       /* traced here, not queued for connect: unoccluded light goes to S0 of the radiance */
       float4 so, sd;
       shadow_ray_make(&ls, v.p, v.ng, gcos, &so, &sd);
-      if (!bvh_any_hit(bvh_nodes, bvh_packs, so.xyz, sd.xyz, so.w, sd.w)) {
+      if (shadow_ray_clear(bvh_nodes, bvh_packs, so, sd, film_counters)) {
         const size_t o = (size_t)path * STOKES_ROWS;
         vstoreN(vloadN(o, path_radiance) + vloadN(0, contrib.v), o, path_radiance);
       }

@@ -1,4 +1,5 @@
 /* Wavefront stage 3, sort: every path of the ray queue after extension.
+ *   not traced    a ray extend could not trace (HIT_INVALID): end
  *   miss          add the environment's radiance (MIS-weighted against light sampling), end
  *   emitter hit   add the emitted radiance (front face unless two-sided; MIS-weighted)
  *   depth limit   end after the emission
@@ -41,6 +42,10 @@ inline void sort_path(int path, float4 h, WAVEFRONT_PARAMS) {
                            ((flags & PATH_FLAG_FLUORESCENT) ? 2 : 0)]);
 #endif
 
+  if (prim == HIT_INVALID) { /* not traced (extend.h): the path ends with what it has */
+    PATH_FINISH(path);
+    return;
+  }
   if (prim < 0) {
     if (environment_light >= 0) {
       const DeviceLight env = lights[environment_light];

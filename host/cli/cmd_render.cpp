@@ -170,6 +170,7 @@ int cmd_render(const std::vector<std::string>& argv) {
               renderer.build_ms() * 1e-3,
               render_s > 0 ? c.samples / render_s * 1e-6 : 0.0, render_s > 0 ? c.rays() / render_s * 1e-6 : 0.0,
               out.c_str(), png.c_str());
+  if (film.counters.any()) std::fprintf(stderr, "stokes: warning: %s\n", film.counters.summary().c_str());
   return g_interrupted ? 130 : 0;
 }
 

@@ -80,7 +80,7 @@ bool reserved_attribute(const std::string& name) {
       "deepImageState", "originalDataWindow", "dwaCompressionLevel", "idManifest",
       "spectralLayoutVersion", "emissiveUnits", "polarisationHandedness",
       "stokes:samplesPerPixel", "stokes:samplesRequested", "stokes:complete",
-      "stokes:bands"};
+      "stokes:bands", "stokes:nonFiniteSamples", "stokes:invalidRays"};
   return kReserved.count(name) != 0;
 }
 
@@ -209,6 +209,8 @@ void write_exr(const std::filesystem::path& path, const FilmImage& image,
   Imf::addChromaticities(header, Imf::Chromaticities());  // Rec. 709 primaries, D65 white
   insert_count(header, "stokes:samplesPerPixel", image.samples_per_pixel);
   insert_count(header, "stokes:samplesRequested", image.samples_requested);
+  insert_count(header, "stokes:nonFiniteSamples", image.counters.nonfinite_samples);
+  insert_count(header, "stokes:invalidRays", image.counters.invalid_rays);
   header.insert("stokes:complete", Imf::StringAttribute(image.complete() ? "true" : "false"));
   header.insert("stokes:bands", Imf::StringAttribute(image.bands.spec()));
   for (const auto& [key, value] : image.metadata) {

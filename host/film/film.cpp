@@ -12,6 +12,17 @@
 
 namespace stokes {
 
+std::string FilmCounters::summary() const {
+  std::string s;
+  if (nonfinite_samples)
+    s = std::to_string(nonfinite_samples) + (nonfinite_samples == 1 ? " sample" : " samples") +
+        " with a NaN or infinite value dropped";
+  if (invalid_rays)
+    s += (s.empty() ? "" : ", ") + std::to_string(invalid_rays) + (invalid_rays == 1 ? " ray" : " rays") +
+         " not traced (non-finite or zero direction)";
+  return s;
+}
+
 std::vector<float> FilmImage::linear_srgb() const {
   const size_t n = std::min(pixel_count(), xyz.size() / 3);
   std::vector<float> rgb(n * 3);

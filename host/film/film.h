@@ -44,6 +44,21 @@ struct BandLayout {
   static constexpr int kMaxBands = 1000;
 };
 
+// What the renderer's kernels refused over a render (kernels/shared/wavefront_params.h,
+// STOKES_FILM_COUNTERS): nothing that is not finite ever reaches the film.
+struct FilmCounters {
+  // Samples left out because a value they would add to their pixel was NaN or infinite;
+  // a pixel's mean is over the samples it kept.
+  uint64_t nonfinite_samples = 0;
+  // Rays not traced because their origin or direction was not finite, or the direction
+  // was zero (a camera without a basis, ...): their paths ended there.
+  uint64_t invalid_rays = 0;
+  bool any() const { return nonfinite_samples != 0 || invalid_rays != 0; }
+  // "3 samples with a NaN or infinite value dropped, 5 rays not traced (non-finite or zero
+  // direction)"; "" when there is nothing to say.
+  std::string summary() const;
+};
+
 // The accumulated image. Pixel (x, y) with y = 0 the top row.
 struct FilmImage {
   int width = 0, height = 0;
@@ -57,6 +72,8 @@ struct FilmImage {
   uint64_t samples_per_pixel = 0;
   // What the user asked for; samples_per_pixel < samples_requested when interrupted.
   uint64_t samples_requested = 0;
+  // What the kernels dropped (written as stokes:nonFiniteSamples, stokes:invalidRays).
+  FilmCounters counters;
   // Extra string attributes of the EXR, e.g. "stokes:scene", "stokes:device",
   // "stokes:commit", "stokes:wavelengths". Keys must not be names the writer sets itself.
   std::map<std::string, std::string> metadata;
@@ -97,8 +114,9 @@ std::string spectral_channel_name(int component, double lambda_nm);
 //   of `layers`;
 //   attributes spectralLayoutVersion = "1.0", emissiveUnits = "W.m^-2.sr^-1",
 //   chromaticities (Rec. 709 primaries, D65 white), polarisationHandedness (only with
-//   S1..S3), int stokes:samplesPerPixel and stokes:samplesRequested (written as a decimal
-//   string attribute instead when the count does not fit an int), string stokes:complete
+//   S1..S3), int stokes:samplesPerPixel, stokes:samplesRequested, stokes:nonFiniteSamples
+//   and stokes:invalidRays (image.counters; each written as a decimal string attribute
+//   instead when the count does not fit an int), string stokes:complete
 //   ("true"/"false"), string stokes:bands (BandLayout::spec()), and the image's metadata
 //   as string attributes.
 // Compression runs on OpenEXR's global thread pool; when the program has not sized it

@@ -1,5 +1,7 @@
 #include "render/device_film.h"
 
+#include "common/error.h"
+#include "kernels/shared/wavefront_params.h"
 #include "spectra/colour.h"
 
 namespace stokes {
@@ -11,16 +13,46 @@ DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, c
   args_.film_bands = device.buffer(npix * rows * nb * sizeof(float), "the film's spectral bands");
   args_.film_xyz = device.buffer(npix * rows * 3 * sizeof(float), "the film's XYZ");
   args_.film_samples = device.buffer(npix * sizeof(cl_uint), "the film's sample counts");
+  args_.film_counters = device.buffer(FILM_COUNTER_COUNT * sizeof(cl_uint), "the film's counters");
   args_.band_start = (cl_float)bands.start;
   args_.band_step = (cl_float)bands.step;
   args_.band_count = (cl_int)nb;
   args_.inv_y_integral = (cl_float)(1.0 / cie1931().y_integral);
   const float zero = 0.0f;
   const cl_uint zero_count = 0;
-  device.queue().enqueueFillBuffer(args_.film_bands, zero, 0, npix * rows * nb * sizeof(float));
-  device.queue().enqueueFillBuffer(args_.film_xyz, zero, 0, npix * rows * 3 * sizeof(float));
-  device.queue().enqueueFillBuffer(args_.film_samples, zero_count, 0, npix * sizeof(cl_uint));
+  const char* what = "the film's spectral bands";
+  try {
+    device.queue().enqueueFillBuffer(args_.film_bands, zero, 0, npix * rows * nb * sizeof(float));
+    what = "the film's XYZ";
+    device.queue().enqueueFillBuffer(args_.film_xyz, zero, 0, npix * rows * 3 * sizeof(float));
+    what = "the film's sample counts";
+    device.queue().enqueueFillBuffer(args_.film_samples, zero_count, 0, npix * sizeof(cl_uint));
+    what = "the film's counters";
+    device.queue().enqueueFillBuffer(args_.film_counters, zero_count, 0, FILM_COUNTER_COUNT * sizeof(cl_uint));
+  } catch (const cl::Error& e) {
+    throw DeviceError("cannot clear " + std::string(what) + " on '" + device.info().name + "': " +
+                      cl_error_name(e.err()));
+  }
   device.finish();
+}
+
+FilmCounters DeviceFilm::counters() const {
+  const std::vector<cl_uint> c =
+      device_.download<cl_uint>(args_.film_counters, FILM_COUNTER_COUNT, "the film's counters");
+  FilmCounters f;
+  f.nonfinite_samples = c[FILM_NONFINITE_SAMPLES];
+  f.invalid_rays = c[FILM_INVALID_RAYS];
+  return f;
+}
+
+std::vector<float> DeviceFilm::inverse_samples(uint32_t spp, FilmCounters* counters) const {
+  *counters = this->counters();
+  const float inv = spp > 0 ? 1.0f / spp : 0.0f;
+  if (counters->nonfinite_samples == 0) return {inv};  // every pixel kept every sample
+  const std::vector<uint32_t> n = sample_counts();
+  std::vector<float> out(n.size());
+  for (size_t p = 0; p < n.size(); ++p) out[p] = n[p] == spp ? inv : n[p] > 0 ? 1.0f / (float)n[p] : 0.0f;
+  return out;
 }
 
 std::vector<uint32_t> DeviceFilm::sample_counts() const {
@@ -37,10 +69,12 @@ FilmImage DeviceFilm::image(uint32_t spp, ExrLayers* layers) const {
   const int nb = bands_.count();
   std::vector<float> bands = device_.download<float>(args_.film_bands, npix * rows_ * nb, "the film");
   std::vector<float> xyz = device_.download<float>(args_.film_xyz, npix * rows_ * 3, "the film");
-  const float inv = spp > 0 ? 1.0f / spp : 0.0f;
+  const std::vector<float> invs = inverse_samples(spp, &img.counters);
+  auto inv_of = [&](size_t p) { return invs.size() == 1 ? invs[0] : invs[p]; };
   img.s0.resize(npix * nb);
   img.xyz.resize(npix * 3);
   for (size_t p = 0; p < npix; ++p) {
+    const float inv = inv_of(p);
     for (int b = 0; b < nb; ++b) img.s0[p * nb + b] = bands[(p * rows_) * nb + b] * inv;
     for (int c = 0; c < 3; ++c) img.xyz[p * 3 + c] = xyz[(p * rows_) * 3 + c] * inv;
   }
@@ -51,6 +85,7 @@ FilmImage DeviceFilm::image(uint32_t spp, ExrLayers* layers) const {
       comp.resize(npix * nb);
       std::vector<float> r(npix), g(npix), bl(npix);
       for (size_t p = 0; p < npix; ++p) {
+        const float inv = inv_of(p);
         for (int b = 0; b < nb; ++b) comp[p * nb + b] = bands[(p * rows_ + s) * nb + b] * inv;
         const float* x = &xyz[(p * rows_ + s) * 3];
         const Vec3d rgb = xyz_to_linear_srgb({x[0] * inv, x[1] * inv, x[2] * inv});
@@ -71,8 +106,10 @@ FilmImage DeviceFilm::image(uint32_t spp, ExrLayers* layers) const {
 std::vector<float> DeviceFilm::stokes_xyz(uint32_t spp) const {
   const size_t npix = (size_t)width_ * height_;
   std::vector<float> xyz = device_.download<float>(args_.film_xyz, npix * rows_ * 3, "the film");
-  const float inv = spp > 0 ? 1.0f / spp : 0.0f;
-  for (float& v : xyz) v *= inv;
+  FilmCounters counters;
+  const std::vector<float> invs = inverse_samples(spp, &counters);
+  for (size_t p = 0; p < npix; ++p)
+    for (int c = 0; c < rows_ * 3; ++c) xyz[p * rows_ * 3 + c] *= invs.size() == 1 ? invs[0] : invs[p];
   return xyz;
 }
 

@@ -19,6 +19,7 @@ class DeviceFilm {
   // STOKES_FILM_FIELDS: one member per line.
   struct Args {
     cl::Buffer film_bands, film_xyz, film_samples;
+    cl::Buffer film_counters;  // FILM_COUNTER_COUNT entries (STOKES_FILM_COUNTERS)
     cl_float band_start = 0, band_step = 1;
     cl_int band_count = 0;
     cl_float inv_y_integral = 0;
@@ -30,15 +31,23 @@ class DeviceFilm {
   int rows() const { return rows_; }
   const BandLayout& bands() const { return bands_; }
 
-  // The image so far: sums divided by `samples_per_pixel`. With Stokes output, `layers`
-  // (when given) receives S1..S3 per band and their linear sRGB images (S1.R ... S3.B).
+  // The image so far: sums divided by `samples_per_pixel` (by the samples a pixel kept
+  // when some were dropped for a non-finite value: FilmCounters), with the counters. With
+  // Stokes output, `layers` (when given) receives S1..S3 per band and their linear sRGB
+  // images (S1.R ... S3.B).
   FilmImage image(uint32_t samples_per_pixel, ExrLayers* layers = nullptr) const;
-  // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
+  // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged like image().
   std::vector<float> stokes_xyz(uint32_t samples_per_pixel) const;
-  // The samples each pixel received.
+  // The samples each pixel received (those dropped not included).
   std::vector<uint32_t> sample_counts() const;
+  // What the kernels refused so far (one read of the device's counters).
+  FilmCounters counters() const;
 
  private:
+  // 1 / samples of each pixel: one factor for all (1 / spp) when no sample was dropped,
+  // else per pixel (0 for a pixel that kept none); and the counters read for it.
+  std::vector<float> inverse_samples(uint32_t spp, FilmCounters* counters) const;
+
   ComputeDevice& device_;
   int width_, height_, rows_;
   BandLayout bands_;

@@ -33,6 +33,10 @@ class Renderer {
   // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
   std::vector<float> stokes_xyz() const { return film_->stokes_xyz(samples_per_pixel()); }
   std::vector<uint32_t> sample_counts() const { return film_->sample_counts(); }
+  // What the kernels dropped so far (samples with a non-finite value, rays that could not
+  // be traced): one read of the device's counters, for the end of a render; film()
+  // carries them too.
+  FilmCounters film_counters() const { return film_->counters(); }
 
   const RenderSettings& settings() const { return settings_; }
   const BvhStats& bvh_stats() const { return bvh_stats_; }

@@ -23,6 +23,8 @@
                                        rays stop at sheets), so it gets MIS weight 1 */
 
 #define HIT_NONE (-1) /* hit_prim of a ray that hit nothing */
+#define HIT_INVALID (-2) /* hit_prim of a ray that was not traced: its origin or direction is
+                            not finite, or the direction is zero (extend.h); the path ends */
 
 /* ---- the path pool ---------------------------------------------------------------------
  * Structure of arrays, P slots (the scalar `pool` every kernel receives). One line per
@@ -40,7 +42,7 @@
  *
  *   ray_o     origin xyz, w = tmin;  ray_d  direction xyz (unit), w = tmax
  *   hit       x = t, y = u, z = v (barycentrics of v1, v2), w = triangle (int bits,
- *             HIT_NONE on a miss)
+ *             HIT_NONE on a miss, HIT_INVALID for a ray that could not be traced)
  *   path_pixel    pixel index y · width + x
  *   path_sample   sample index within the pixel (with pixel and seed: the RNG stream)
  *   path_depth    bounces so far;   path_flags  PATH_FLAG_* bits

@@ -12,7 +12,10 @@
  *                  p at (p·ROWS + c)·band_count + b: band averages of radiance
  *   film_xyz       STOKES_ROWS × 3 floats per pixel: CIE XYZ, Y normalised to 1 for a
  *                  constant spectral radiance 1
- *   film_samples   samples accumulated per pixel (uint)
+ *   film_samples   samples accumulated per pixel (uint): a sample dropped for a non-finite
+ *                  value (film_counters) is not one of them
+ *   film_counters  what the kernels refused over the whole render, STOKES_FILM_COUNTERS
+ *                  (uint each, zeroed with the film; the host reads them once, at the end)
  *   band_start/band_step/band_count  the bands (nm)
  *   inv_y_integral 1 / ∫ ȳ dλ */
 #ifndef STOKES_WAVEFRONT_PARAMS_H
@@ -32,9 +35,24 @@
   X(film_bands, global float*)     \
   X(film_xyz, global float*)       \
   X(film_samples, global uint*)    \
+  X(film_counters, global uint*)   \
   X(band_start, float)             \
   X(band_step, float)              \
   X(band_count, int)               \
   X(inv_y_integral, float)
+
+/* The entries of film_counters: X(id, what it counts)
+ *   FILM_NONFINITE_SAMPLES  samples left out of the film because a value they would add
+ *                           (any wavelength, any Stokes component, bands or XYZ) was NaN or
+ *                           infinite (accumulate.cl)
+ *   FILM_INVALID_RAYS       rays not traced because their origin or direction was not finite
+ *                           or the direction was zero: the path ended there (a camera or
+ *                           continuation ray, extend.h) or the shadow ray added nothing */
+#define STOKES_FILM_COUNTERS(X)                                      \
+  X(FILM_NONFINITE_SAMPLES, "samples with a non-finite value, dropped") \
+  X(FILM_INVALID_RAYS, "rays with a non-finite origin or direction, not traced")
+
+#define STOKES_FILM_COUNTER_ID(id, what) id,
+enum { STOKES_FILM_COUNTERS(STOKES_FILM_COUNTER_ID) FILM_COUNTER_COUNT };
 
 #endif
