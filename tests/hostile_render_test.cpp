@@ -334,6 +334,22 @@ TEST(HostileRender, ANonFiniteContributionNeverReachesTheFilm) {
   }
 }
 
+TEST(HostileRender, TheCommandLineReportsDroppedSamples) {
+  const fs::path out = fs::temp_directory_path() / ("stokes_hostile_cli_" + std::to_string(::getpid()) + ".exr");
+  const CommandResult r = run_command(stokes_cli() + " render " + STOKES_TEST_DATA_DIR +
+                                      "/hostile_render/overflowing_emitter.gltf --res 16x16 --spp 2 --quiet -o " +
+                                      out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const int dropped = exr_int_attribute(out, "stokes:nonFiniteSamples");
+  EXPECT_GT(dropped, 0);
+  EXPECT_NE(r.output.find("stokes: warning: " + std::to_string(dropped) + " samples with a NaN or infinite value dropped"),
+            std::string::npos)
+      << r.output;
+  fs::remove(out);
+  fs::path png = out;
+  fs::remove(png.replace_extension(".png"));
+}
+
 // Every committed scene, tiny: nothing is dropped and every pixel is finite. Scenes that
 // share a kernel configuration share its cached binaries.
 TEST(HostileRender, CommittedScenesHaveNoNonFiniteSample) {
@@ -404,6 +420,7 @@ TEST(HostileDevice, BuffersBeyondTheDevicesMemoryAreRefusedByName) {
   ASSERT_GT(max_alloc, 0u);
   // buffers of the largest size the device allows, never written (nothing is touched),
   // until they hold more than the device's global memory
+  const uint64_t before = dev.allocated_bytes();
   std::vector<cl::Buffer> held;
   try {
     for (uint64_t total = 0; total <= global + max_alloc; total += max_alloc)
@@ -415,6 +432,9 @@ TEST(HostileDevice, BuffersBeyondTheDevicesMemoryAreRefusedByName) {
     EXPECT_NE(msg.find("MiB"), std::string::npos) << msg;
     EXPECT_LE(held.size() * max_alloc, global);
   }
+  EXPECT_EQ(dev.allocated_bytes(), before + held.size() * max_alloc);
+  held.clear();  // released buffers are given back to the count
+  EXPECT_EQ(dev.allocated_bytes(), before);
 }
 
 }  // namespace

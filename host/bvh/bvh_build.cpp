@@ -80,7 +80,8 @@ int bin_index(float c, const AxisBins& a, int nb) {
 // Binary levels split by the SAH at most; deeper, a node is split at the median of its
 // centroids along their widest axis, which halves it, so that a tree is at most
 // kMaxSahDepth + log2(triangles) levels deep whatever the input (the traversal stack and
-// the recursion of the build grow with the depth). Real scenes stay far above it.
+// the recursion of the build grow with the depth). Real scenes stay far below it (the
+// committed ones at most 22 levels), and their trees are what the SAH alone builds.
 constexpr int kMaxSahDepth = 48;
 
 class BinaryBuilder {
@@ -211,8 +212,8 @@ class BinaryBuilder {
   }
 
   // Splits refs_[first, first+count) at its median along the widest axis of the centroid
-  // bounds (ties by triangle index, so the tree does not depend on the input order beyond
-  // it); returns the start of the right half.
+  // bounds, ties broken by triangle index (the split does not depend on the order the refs
+  // are in); returns the start of the right half.
   uint32_t median_split(uint32_t first, uint32_t count, const Box& centroids) {
     const glm::vec3 e = 0.5f * centroids.hi - 0.5f * centroids.lo;  // (halves: finite)
     const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
