@@ -173,11 +173,12 @@ int cmd_render(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "stokes: interrupted while finishing; the complete render was written\n");
   // rendering only: the kernels were built and compiled for their launches before the clock
   std::printf("%s: %dx%d, %u spp, %.2f s rendering (%.2f s total, %.2f s building kernels), %.2f Msamples/s, "
-              "%.2f Mrays/s -> %s, %s\n",
+              "%.2f Mrays/s%s -> %s, %s\n",
               scene_path.filename().c_str(), rs.width, rs.height, renderer.samples_per_pixel(), render_s, total_s,
               renderer.build_ms() * 1e-3,
               render_s > 0 ? c.samples / render_s * 1e-6 : 0.0, render_s > 0 ? c.rays() / render_s * 1e-6 : 0.0,
-              out.c_str(), png.c_str());
+              film.counters.any() ? (", " + film.counters.summary()).c_str() : "", out.c_str(), png.c_str());
+  if (film.counters.any()) std::fprintf(stderr, "stokes: warning: %s\n", film.counters.summary().c_str());
   return interrupted ? kExitInterrupted : kExitOk;
 }
 
