@@ -22,6 +22,38 @@ find_library(STB_LIBRARY NAMES stb REQUIRED)
 find_path(STB_INCLUDE_DIR NAMES stb_image.h PATH_SUFFIXES stb REQUIRED)
 find_package(embree 3 CONFIG QUIET)   # optional: only the traversal benchmark compares against it
 
+# ---- fuzzing (scripts/fuzz.sh, docs/testing.md): a separate clang build of the scene and
+# spectrum loaders with libFuzzer, ASan and UBSan, in its own build directory (build-fuzz).
+# Only the loaders and the fuzz targets are built there; nothing else of the project.
+option(STOKES_FUZZ "Build only the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(STOKES_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "STOKES_FUZZ=ON needs clang (-DCMAKE_CXX_COMPILER=clang++-15); "
+      "the compiler is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  set(STOKES_FUZZ_SANITIZERS "-fsanitize=address,undefined" "-fno-sanitize-recover=undefined"
+    "-fno-omit-frame-pointer" "-g")
+  # The loaders: host/common, host/spectra, host/scene, and the BVH builder that runs on
+  # what they load (no OpenCL, no film), instrumented for coverage (fuzzer-no-link) and
+  # the sanitizers.
+  file(GLOB STOKES_LOADER_SOURCES CONFIGURE_DEPENDS
+    ${CMAKE_SOURCE_DIR}/host/common/*.cpp
+    ${CMAKE_SOURCE_DIR}/host/spectra/*.cpp
+    ${CMAKE_SOURCE_DIR}/host/scene/*.cpp
+    ${CMAKE_SOURCE_DIR}/host/bvh/*.cpp)
+  add_library(stokes_loader STATIC ${STOKES_LOADER_SOURCES})
+  target_include_directories(stokes_loader PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}
+    PRIVATE ${STB_INCLUDE_DIR})
+  target_compile_definitions(stokes_loader PUBLIC STOKES_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    STOKES_VERSION="${PROJECT_VERSION}")
+  get_target_property(TINYGLTF_INCLUDE_DIRS TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
+  target_include_directories(stokes_loader PRIVATE ${TINYGLTF_INCLUDE_DIRS})
+  target_compile_options(stokes_loader PRIVATE -fsanitize=fuzzer-no-link ${STOKES_FUZZ_SANITIZERS})
+  target_link_libraries(stokes_loader PUBLIC glm::glm nlohmann_json::nlohmann_json ${STB_LIBRARY})
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 string(TIMESTAMP STOKES_BUILD_DATE "%Y-%m-%d")
 # The commit a build came from (stokes::git_commit(), host/common/version.h), refreshed at
 # every build, not only at configure time.
