@@ -12,5 +12,6 @@ foreach(src ${STOKES_TEST_SOURCES})
     STOKES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     STOKES_CLI_PATH="$<TARGET_FILE:stokes>")
   add_dependencies(${name} stokes)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # LABELS: the executable, so a script can run all of one executable's cases (ctest -L)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${name})
 endforeach()

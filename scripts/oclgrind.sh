@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# The kernel tests on Oclgrind, the OpenCL simulator that checks every memory access,
+# docs/testing.md.
+#
+#   scripts/oclgrind.sh [TEST...]   install oclgrind if missing, build build/ (as dev.sh),
+#                                   run each kernel test (default: the list below) on the
+#                                   Oclgrind ICD alone, with its API checks, data-race and
+#                                   uninitialised-memory plugins, and report every Oclgrind
+#                                   error and every failed test
+#
+# Oclgrind is selected through the ICD loader (OCL_ICD_VENDORS = a directory holding only
+# the Oclgrind .icd), so the tests' own device choice (host/device/device.cpp: first GPU,
+# else first CPU; STOKES_TEST_DEVICE) finds the Oclgrind device, the only one there.
+# Logs: build/oclgrind/<test>.log (Oclgrind's reports), <test>.out (the test's output),
+# <test>.xml (GoogleTest results). STOKES_OCLGRIND_TIMEOUT: seconds per test (default 900).
+# Oclgrind reports lines of the assembled kernel source ("input.cl"): host/device/program.cpp
+# inlines the #included headers with "#line N" (no file name), so a line number refers to
+# the file that holds the reported kernel or to one of the headers it includes.
+# Exit status 1 when Oclgrind reported an error or a test failed.
+set -uo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+# shellcheck source=scripts/common.sh
+. scripts/common.sh
+
+build_dir=${STOKES_BUILD_DIR:-build}
+per_test=${STOKES_OCLGRIND_TIMEOUT:-900}
+jobs=$(nproc 2>/dev/null || echo 2)
+install_packages "${stokes_build_packages[@]}" oclgrind
+
+tests=("$@")
+[ ${#tests[@]} -gt 0 ] || tests=(mueller_test sampling_test bsdf_sampling_test microfacet_eval_test
+                                fluorescence_kernel_test traversal_test)
+t0=$(now_s)
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build_dir" -j "$jobs" --target "${tests[@]}" >/dev/null || exit 1
+
+icd=$(dpkg -L oclgrind 2>/dev/null | grep -m 1 'liboclgrind-rt-icd\.so$')
+[ -n "$icd" ] || { echo "oclgrind: liboclgrind-rt-icd.so not found" >&2; exit 1; }
+out="$build_dir/oclgrind"
+mkdir -p "$out/vendors"
+echo "$icd" > "$out/vendors/oclgrind.icd"
+export OCL_ICD_VENDORS=$here/$out/vendors
+unset OCL_ICD_FILENAMES STOKES_TEST_DEVICE
+# API checks and the data-race plugin; out-of-bounds accesses are always checked. The
+# uninitialised-memory plugin only with STOKES_OCLGRIND_UNINITIALIZED=1: in Oclgrind 21.10
+# it stops with "OCLGRIND FATAL ERROR (Uninitialized.cpp:194) Work item needed to access
+# private memory!" at the first sincos(x, &c) (kernels/mueller.h), which ends the process.
+export OCLGRIND_CHECK_API=1 OCLGRIND_DATA_RACES=1
+[ "${STOKES_OCLGRIND_UNINITIALIZED:-0}" = 1 ] && export OCLGRIND_UNINITIALIZED=1
+# a fresh kernel cache: binaries cached for PoCL are not Oclgrind's
+export XDG_CACHE_HOME=$here/$out/cache
+
+status=0
+for t in "${tests[@]}"; do
+  rm -f "$out/$t.log" "$out/$t.xml"
+  start=$(now_s)
+  OCLGRIND_LOG="$here/$out/$t.log" timeout -k 10 "$per_test" stdbuf -o0 -e0 \
+    "$build_dir/tests/$t" --gtest_output="xml:$out/$t.xml" >"$out/$t.out" 2>&1
+  rc=$?
+  took=$(elapsed "$start")
+  errors=0
+  [ -s "$out/$t.log" ] && errors=$(grep -cE '^(OCLGRIND FATAL|Invalid|Uninitiali[sz]ed|Read-write|Write-write|Work-group divergence|Oclgrind - OpenCL runtime error|.*data race)' "$out/$t.log")
+  if [ -f "$out/$t.xml" ]; then
+    failed=$(sed -n 's/.*<testsuites [^>]*failures="\([0-9]*\)".*/\1/p' "$out/$t.xml" | head -n 1)
+    ran=$(sed -n 's/.*<testsuites tests="\([0-9]*\)".*/\1/p' "$out/$t.xml" | head -n 1)
+    result="${ran:-?} tests, ${failed:-?} failed"
+    [ "${failed:-1}" = 0 ] || status=1
+    [ $rc -eq 0 ] || result="$result; exit $rc after the tests"
+  elif [ $rc -ge 124 ] && [ $rc -le 137 ]; then
+    result="timed out after ${per_test} s"; status=1
+  else
+    result="exit $rc before the results were written"; status=1
+  fi
+  [ "$errors" -eq 0 ] || status=1
+  printf '  oclgrind %-26s %7ss  %-40s %s Oclgrind error(s)\n' "$t" "$took" "$result" "$errors"
+  if [ "$errors" -gt 0 ]; then
+    # one line per distinct error: kind, kernel, source line
+    grep -E -A 12 '^(OCLGRIND FATAL|Invalid|Uninitiali[sz]ed|Read-write|Write-write|Work-group divergence|Oclgrind - OpenCL runtime error|.*data race)' "$out/$t.log" |
+      awk '/^(OCLGRIND FATAL|Invalid|Uninit|Read-write|Write-write|Work-group|Oclgrind -|.*data race)/ { kind = $0 }
+           /^\tKernel:/ { kernel = $2 }
+           /^\tEntity:/ { }
+           /^  At line|At line/ { print "      " kind " | kernel " kernel " | " $0 }' |
+      sed -E 's/[[:space:]]+/ /g; s/ at (global|local|private|constant) memory address 0x[0-9a-f]+//' |
+      sort | uniq -c | sort -rn | head -n 40
+  fi
+done
+echo "oclgrind: total $(elapsed "$t0") s; logs in $out/"
+exit $status
