@@ -67,8 +67,9 @@ for t in "${tests[@]}"; do
     result="${ran:-?} tests, ${failed:-?} failed"
     [ "${failed:-1}" = 0 ] || status=1
     [ $rc -eq 0 ] || result="$result; exit $rc after the tests"
-  elif [ $rc -ge 124 ] && [ $rc -le 137 ]; then
-    result="timed out after ${per_test} s"; status=1
+  elif [ $rc -eq 124 ] || [ $rc -eq 137 ]; then
+    result="timed out after ${per_test} s ($(grep -c '^\[       OK \]' "$out/$t.out") passed, $(grep -c '^\[  FAILED  \]' "$out/$t.out") failed)"
+    status=1
   else
     result="exit $rc before the results were written"; status=1
   fi

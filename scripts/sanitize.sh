@@ -21,11 +21,14 @@ cd "$here"
 
 dir=${STOKES_ASAN_DIR:-build-asan}
 jobs=$(nproc 2>/dev/null || echo 2)
-install_packages "${stokes_build_packages[@]}"
+install_packages "${stokes_build_packages[@]}" ninja-build
 
 t0=$(now_s)
 flags="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Debug \
+# Ninja builds the several targets below in parallel (make builds one target after another)
+generator=()
+[ -f "$dir/CMakeCache.txt" ] || generator=(-G Ninja)
+cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Debug \
   -DCMAKE_CXX_FLAGS_DEBUG="$flags" -DCMAKE_C_FLAGS_DEBUG="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 
