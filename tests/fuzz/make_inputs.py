@@ -177,7 +177,7 @@ def png_rgb(width, height):
 
 
 def regressions():
-    shutil.rmtree(os.path.join(HERE, "regressions"), ignore_errors=True)
+    # (files are overwritten, not removed: regressions/ also holds fuzzer-found inputs)
     g = "fuzz_gltf"
     # BVH binning: two triangles whose centroids differ by 1e-38 (< 1e-37) on x only
     d = 1e-38
