@@ -40,6 +40,14 @@ double number(const std::string& text, const std::string& spec, const std::strin
   return v;
 }
 
+// An angle in degrees: a finite number within +-1e6 (docs/scene-format.md, "Limits and
+// hostile input"; beyond that a float32 angle keeps no meaningful fraction of a turn).
+double angle(const std::string& text, const std::string& spec, const std::string& what) {
+  const double v = number(text, spec, what);
+  if (std::fabs(v) > 1e6) bad_spec(spec, what + " must lie in [-1e6, 1e6] degrees, got '" + text + "'");
+  return v;
+}
+
 CameraFilter parse_one(const std::string& spec) {
   const std::vector<std::string> parts = split(spec, ':');
   const std::string& kind = parts[0];
@@ -50,7 +58,7 @@ CameraFilter parse_one(const std::string& spec) {
   if (kind == "polarizer") {
     want_parts(2, "polarizer:ANGLE (degrees)");
     f.type = MaterialType::kPolarizer;
-    f.angle_rad = number(parts[1], spec, "ANGLE (degrees)") * kDegree;
+    f.angle_rad = angle(parts[1], spec, "ANGLE (degrees)") * kDegree;
   } else if (kind == "nd") {
     want_parts(2, "nd:T (transmittance in [0, 1])");
     const double t = number(parts[1], spec, "T (transmittance)");
@@ -60,12 +68,12 @@ CameraFilter parse_one(const std::string& spec) {
   } else if (kind == "retarder") {
     want_parts(3, "retarder:DEG:ANGLE (retardance and fast axis, degrees)");
     f.type = MaterialType::kRetarder;
-    f.retardance_rad = number(parts[1], spec, "DEG (retardance, degrees)") * kDegree;
-    f.angle_rad = number(parts[2], spec, "ANGLE (fast axis, degrees)") * kDegree;
+    f.retardance_rad = angle(parts[1], spec, "DEG (retardance, degrees)") * kDegree;
+    f.angle_rad = angle(parts[2], spec, "ANGLE (fast axis, degrees)") * kDegree;
   } else if (kind == "rotator") {
     want_parts(2, "rotator:DEG (degrees)");
     f.type = MaterialType::kRotator;
-    f.rotation_rad = number(parts[1], spec, "DEG (rotation, degrees)") * kDegree;
+    f.rotation_rad = angle(parts[1], spec, "DEG (rotation, degrees)") * kDegree;
   } else if (kind == "none") {
     bad_spec(spec, "\"none\" takes no value");
   } else {

@@ -3,11 +3,10 @@
 #include <unistd.h>
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <system_error>
 
 #include "common/error.h"
+#include "common/input_file.h"
 
 namespace stokes {
 namespace fs = std::filesystem;
@@ -65,13 +64,6 @@ fs::path cache_dir() {
   return dir;
 }
 
-std::string read_text_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path.string() + ": read error");
-  return ss.str();
-}
+std::string read_text_file(const fs::path& path) { return read_input_file(path, kMaxTextFileBytes); }
 
 }  // namespace stokes

@@ -15,7 +15,8 @@ std::filesystem::path data_dir();
 // created on first use.
 std::filesystem::path cache_dir();
 
-// Whole file as a string; throws InputError naming the file when it cannot be read.
+// Whole file as a string; throws InputError naming the file when it cannot be read, is not a
+// regular file or is larger than kMaxTextFileBytes (common/input_file.h).
 std::string read_text_file(const std::filesystem::path& path);
 
 }  // namespace stokes

@@ -17,10 +17,13 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/input_file.h"
 #include "scene/stokes_material.h"
 #include "scene/tinygltf_config.h"
 #include "spectra/colour.h"
 #include "spectra/spectrum.h"
+
+#include <stb_image.h>
 
 namespace stokes {
 namespace {
@@ -33,6 +36,25 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kFramingYfov = 40.0 * kPi / 180.0;  // vertical fov of the made-up camera
 constexpr double kLumensPerWatt = 683.0;             // K_m, photopic luminous efficacy
 
+// Limits of docs/scene-format.md, "Limits and hostile input" (and stokes_material.h).
+constexpr long long kMaxIndex = 2147483647;         // every glTF index and int field
+constexpr long long kMaxBytes = 4294967296LL;       // byteOffset, byteLength, count
+constexpr uint64_t kMaxImagePixels = uint64_t(1) << 26;  // 8192 x 8192
+constexpr double kMaxCoordinate = 1e18;             // world-space positions (products stay in float32)
+constexpr uint64_t kMinMaxNodeInstances = uint64_t(1) << 24;  // node instances: max(this, max_triangles)
+constexpr double kMinYfov = 1e-4, kMinAspect = 1e-4, kMaxAspect = 1e4;
+
+uint64_t saturating_add(uint64_t a, uint64_t b) {
+  return a > std::numeric_limits<uint64_t>::max() - b ? std::numeric_limits<uint64_t>::max() : a + b;
+}
+uint64_t saturating_mul(uint64_t a, uint64_t b) {
+  if (a == 0 || b == 0) return 0;
+  return a > std::numeric_limits<uint64_t>::max() / b ? std::numeric_limits<uint64_t>::max() : a * b;
+}
+std::string count_text(uint64_t n) {
+  return n == std::numeric_limits<uint64_t>::max() ? std::string("more than 1.8e19") : std::to_string(n);
+}
+
 // Extensions this loader understands; any other in extensionsRequired is an error.
 const std::set<std::string>& supported_extensions() {
   static const std::set<std::string> s = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
@@ -44,7 +66,7 @@ const std::set<std::string>& supported_extensions() {
 
 std::string quoted_name(const std::string& kind, const std::string& name, int index) {
   if (name.empty()) return kind + " " + std::to_string(index);
-  return kind + " '" + name + "' (index " + std::to_string(index) + ")";
+  return kind + " '" + printable_token(name) + "' (index " + std::to_string(index) + ")";
 }
 
 // tinygltf's multi-line error/warning text as single lines.
@@ -229,36 +251,574 @@ class Loader {
   void warn(const std::string& what) { scene_.warnings.push_back(file_ + ": " + what); }
 
   // ---- file ---------------------------------------------------------------------------------
+  // The whole file is read here (a regular file of at most kMaxBinaryFileBytes; a .gltf at
+  // most kMaxTextFileBytes), a .glb's header and chunks are checked, the JSON is parsed and
+  // pre-scanned (prescan()) before tinygltf sees it: tinygltf narrows indices to int and
+  // ignores wrongly typed values. tinygltf then reads buffers and images only through
+  // fs_read(), which serves exactly the files the pre-scan checked.
   void read_model() {
-    std::error_code ec;
-    if (!fs::exists(path_, ec)) fail("file not found");
-    if (fs::is_directory(path_, ec)) fail("is a directory, not a glTF file");
-    bool glb = false;
-    {
-      std::ifstream in(path_, std::ios::binary);
-      if (!in) fail("cannot open file");
-      char magic[4] = {0, 0, 0, 0};
-      glb = in.read(magic, 4) && std::memcmp(magic, "glTF", 4) == 0;
+    const std::string bytes = read_input_file(path_, kMaxBinaryFileBytes);
+    const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+    if (!glb && bytes.size() > kMaxTextFileBytes)
+      fail("is " + std::to_string(bytes.size()) + " bytes, more than the limit of " +
+           byte_limit_text(kMaxTextFileBytes) + " for a .gltf file (use .glb with binary buffers)");
+    size_t json_begin = 0, json_size = bytes.size();
+    if (glb) check_glb(bytes, &json_begin, &json_size);
+    try {
+      doc_ = json::parse(bytes.begin() + std::ptrdiff_t(json_begin),
+                         bytes.begin() + std::ptrdiff_t(json_begin + json_size));
+    } catch (const json::parse_error& e) {
+      // The byte offset only: the text may be anything (docs/scene-format.md).
+      fail(std::string(glb ? "the JSON chunk is" : "the file is") + " not valid JSON (syntax error at byte " +
+           std::to_string(e.byte) + ")");
     }
+    prescan();
+
     tg::TinyGLTF gltf;
     gltf.SetStoreOriginalJSONForExtrasAndExtensions(true);
+    tg::FsCallbacks callbacks;
+    callbacks.FileExists = &fs_exists;
+    callbacks.ExpandFilePath = &fs_expand;
+    callbacks.ReadWholeFile = &fs_read;
+    callbacks.WriteWholeFile = &fs_write;
+    callbacks.user_data = this;
+    gltf.SetFsCallbacks(callbacks);
+    gltf.SetImageLoader(&load_image, this);
     std::string err, warn_text;
-    const bool ok = glb ? gltf.LoadBinaryFromFile(&model_, &err, &warn_text, file_)
-                        : gltf.LoadASCIIFromFile(&model_, &err, &warn_text, file_);
-    for (const auto& w : split_lines(warn_text)) warn(w);
+    const std::string base = base_dir_.string();
+    const bool ok =
+        glb ? gltf.LoadBinaryFromMemory(&model_, &err, &warn_text,
+                                        reinterpret_cast<const unsigned char*>(bytes.data()),
+                                        static_cast<unsigned int>(bytes.size()), base)
+            : gltf.LoadASCIIFromString(&model_, &err, &warn_text, bytes.data(),
+                                       static_cast<unsigned int>(bytes.size()), base);
+    if (!image_error_.empty()) fail(image_error_);
+    for (const auto& w : split_lines(warn_text)) warn(printable_token(w, 200));
     if (!ok) {
       std::string msg;
       for (const auto& l : split_lines(err)) msg += (msg.empty() ? "" : "; ") + l;
       fail(std::string(glb ? "cannot read binary glTF (.glb)" : "cannot read glTF") +
-           (msg.empty() ? std::string() : ": " + msg));
+           (msg.empty() ? std::string() : ": " + printable_token(msg, 300)));
     }
+  }
+
+  // GLB header and chunks (glTF 2.0, "Binary glTF Layout"): magic, version 2, a total length
+  // equal to the file's; a JSON chunk first, then an optional BIN chunk, any further chunks
+  // skipped; every chunk inside the file and its length a multiple of 4.
+  void check_glb(const std::string& b, size_t* json_begin, size_t* json_size) const {
+    auto u32 = [&](size_t at) {
+      uint32_t v;
+      std::memcpy(&v, b.data() + at, 4);
+      return v;
+    };
+    if (b.size() < 12) fail("binary glTF (.glb): the file is shorter than the 12-byte header");
+    if (u32(4) != 2) fail("binary glTF (.glb): version " + std::to_string(u32(4)) + " (only 2 is supported)");
+    if (u32(8) != b.size())
+      fail("binary glTF (.glb): the header's total length " + std::to_string(u32(8)) +
+           " differs from the file's length " + std::to_string(b.size()));
+    size_t at = 12;
+    for (int chunk = 0; at < b.size(); ++chunk) {
+      if (b.size() - at < 8)
+        fail("binary glTF (.glb): chunk " + std::to_string(chunk) + " at byte " + std::to_string(at) +
+             " has no room for its 8-byte header");
+      const uint32_t length = u32(at), type = u32(at + 4);
+      const char* name = type == 0x4E4F534Au ? "JSON chunk" : type == 0x004E4942u ? "BIN chunk" : "chunk";
+      const std::string what = std::string(name) + " (chunk " + std::to_string(chunk) + ")";
+      if (chunk == 0 && type != 0x4E4F534Au) fail("binary glTF (.glb): the first chunk must be the JSON chunk");
+      if (chunk > 0 && type == 0x4E4F534Au) fail("binary glTF (.glb): a second JSON chunk");
+      if (chunk == 1 && type != 0x004E4942u)
+        fail("binary glTF (.glb): the second chunk must be the BIN chunk");
+      if (length > b.size() - at - 8)
+        fail("binary glTF (.glb): the " + what + " claims " + std::to_string(length) + " bytes but only " +
+             std::to_string(b.size() - at - 8) + " bytes follow its header");
+      if (length % 4 != 0)
+        fail("binary glTF (.glb): the " + what + " length " + std::to_string(length) +
+             " is not a multiple of 4");
+      if (chunk == 0) {
+        *json_begin = at + 8;
+        *json_size = length;
+      }
+      at += 8 + size_t(length);
+    }
+    if (*json_begin == 0) fail("binary glTF (.glb): no JSON chunk");
+  }
+
+  // ---- pre-scan of the JSON: indices, types, numbers, URIs ----------------------------------
+  // docs/scene-format.md, "Limits and hostile input". Each problem fails naming the object
+  // ("node 'n' (index 3)") and the field ("children[2]").
+  static std::string type_of(const json& v) { return v.type_name(); }
+
+  // A top-level array (empty when absent).
+  const json& top(const char* key) const {
+    static const json empty = json::array();
+    auto it = doc_.find(key);
+    return it == doc_.end() ? empty : *it;
+  }
+  size_t top_size(const char* key) const { return top(key).size(); }
+
+  std::string object_label(const char* kind, const json& o, size_t index) const {
+    std::string name;
+    if (o.is_object()) {
+      auto it = o.find("name");
+      if (it != o.end() && it->is_string()) name = it->get<std::string>();
+    }
+    return quoted_name(kind, name, int(index));
+  }
+
+  [[noreturn]] void fail_at(const std::string& object, const std::string& field, const std::string& what) const {
+    fail((object.empty() ? std::string() : object + ": ") + field + ": " + what);
+  }
+
+  // The member `key` of `o` when present (nullptr otherwise).
+  static const json* member(const json& o, const char* key) {
+    auto it = o.find(key);
+    return it == o.end() ? nullptr : &*it;
+  }
+
+  void want_object(const json& v, const std::string& object, const std::string& field) const {
+    if (!v.is_object()) fail_at(object, field, "expected a JSON object, got " + type_of(v));
+  }
+  void want_array(const json& v, const std::string& object, const std::string& field) const {
+    if (!v.is_array()) fail_at(object, field, "expected an array, got " + type_of(v));
+  }
+  void opt_string(const json& o, const char* key, const std::string& object, const std::string& prefix = "") const {
+    if (const json* v = member(o, key); v && !v->is_string())
+      fail_at(object, prefix + key, "expected a string, got " + type_of(*v));
+  }
+  void opt_bool(const json& o, const char* key, const std::string& object, const std::string& prefix = "") const {
+    if (const json* v = member(o, key); v && !v->is_boolean())
+      fail_at(object, prefix + key, "expected true or false, got " + type_of(*v));
+  }
+  void opt_object(const json& o, const char* key, const std::string& object, const std::string& prefix = "") const {
+    if (const json* v = member(o, key)) want_object(*v, object, prefix + key);
+  }
+  // A number finite in single precision.
+  void check_number(const json& v, const std::string& object, const std::string& field) const {
+    if (!v.is_number()) fail_at(object, field, "expected a number, got " + type_of(v));
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || std::fabs(d) > kMaxFloat)
+      fail_at(object, field, "must be finite in single precision (|x| <= 3.4e+38), got " + v.dump());
+  }
+  void opt_number(const json& o, const char* key, const std::string& object, const std::string& prefix = "") const {
+    if (const json* v = member(o, key)) check_number(*v, object, prefix + key);
+  }
+  // An array of `n` numbers (any number of them when n == 0).
+  void opt_numbers(const json& o, const char* key, size_t n, const std::string& object,
+                   const std::string& prefix = "") const {
+    const json* v = member(o, key);
+    if (!v) return;
+    const std::string field = prefix + key;
+    if (!v->is_array() || (n && v->size() != n))
+      fail_at(object, field,
+              "expected an array of " + (n ? std::to_string(n) + " numbers" : std::string("numbers")) + ", got " +
+                  (v->is_array() ? std::to_string(v->size()) + " elements" : type_of(*v)));
+    for (size_t i = 0; i < v->size(); ++i) check_number((*v)[i], object, field + "[" + std::to_string(i) + "]");
+  }
+  // An integer in [lo, hi].
+  void check_integer(const json& v, const std::string& object, const std::string& field, long long lo,
+                     long long hi) const {
+    if (!v.is_number_integer()) fail_at(object, field, "expected an integer, got " + (v.is_number() ? v.dump() : type_of(v)));
+    const bool neg = v.is_number_unsigned() ? false : v.get<long long>() < 0;
+    if ((neg && v.get<long long>() < lo) || (!neg && v.get<unsigned long long>() > (unsigned long long)hi) ||
+        (!neg && lo > 0 && v.get<unsigned long long>() < (unsigned long long)lo))
+      fail_at(object, field, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                 "], got " + v.dump());
+  }
+  void opt_integer(const json& o, const char* key, const std::string& object, long long lo, long long hi,
+                   const std::string& prefix = "") const {
+    if (const json* v = member(o, key)) check_integer(*v, object, prefix + key, lo, hi);
+  }
+  // An index into an array of `n` `what` ("materials"): a non-negative integer below n,
+  // checked before tinygltf narrows it to int. With `late_range`, an index that fits an int
+  // but lies beyond the array is left to the loader's check where it is used (a primitive's
+  // material: its accessors are checked first there).
+  void check_index(const json& v, const std::string& object, const std::string& field, size_t n,
+                   const char* what, bool late_range = false) const {
+    std::string one = what;  // "materials" -> "material", "meshes" -> "mesh"
+    one.erase(one.size() - (one == "meshes" ? 2 : 1));
+    if (!v.is_number_integer())
+      fail_at(object, field, "expected an integer index of a " + one + ", got " +
+                                 (v.is_number() ? v.dump() : type_of(v)));
+    if (!v.is_number_unsigned() && v.get<long long>() < 0)
+      fail_at(object, field, one + " index " + v.dump() + " must not be negative");
+    const unsigned long long u = v.get<unsigned long long>();
+    if (u >= n && !(late_range && u <= (unsigned long long)kMaxIndex))
+      fail_at(object, field, one + " " + v.dump() + " is out of range (" + std::to_string(n) + " " + what + ")");
+  }
+  void opt_index(const json& o, const char* key, const std::string& object, size_t n, const char* what,
+                 const std::string& prefix = "", bool late_range = false) const {
+    if (const json* v = member(o, key)) check_index(*v, object, prefix + key, n, what, late_range);
+  }
+  void opt_indices(const json& o, const char* key, const std::string& object, size_t n, const char* what) const {
+    const json* v = member(o, key);
+    if (!v) return;
+    want_array(*v, object, key);
+    for (size_t i = 0; i < v->size(); ++i)
+      check_index((*v)[i], object, std::string(key) + "[" + std::to_string(i) + "]", n, what);
+  }
+  // A textureInfo object (material textures).
+  void opt_texture_info(const json& o, const char* key, const std::string& object, const std::string& prefix) const {
+    const json* v = member(o, key);
+    if (!v) return;
+    const std::string field = prefix + key;
+    want_object(*v, object, field);
+    if (!member(*v, "index")) fail_at(object, field + ".index", "missing");
+    opt_index(*v, "index", object, top_size("textures"), "textures", field + ".");
+    opt_integer(*v, "texCoord", object, 0, kMaxIndex, field + ".");
+    opt_number(*v, "scale", object, field + ".");
+    opt_number(*v, "strength", object, field + ".");
+  }
+
+  void prescan() {
+    if (!doc_.is_object()) fail("expected a JSON object at the top level, got " + type_of(doc_));
+    for (const char* key : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials",
+                            "meshes", "nodes", "samplers", "scenes", "skins", "textures", "extensionsUsed",
+                            "extensionsRequired"})
+      if (const json* v = member(doc_, key)) {
+        want_array(*v, "", key);
+        if (std::string(key).rfind("extensions", 0) == 0) {
+          for (size_t i = 0; i < v->size(); ++i)
+            if (!(*v)[i].is_string())
+              fail_at("", std::string(key) + "[" + std::to_string(i) + "]", "expected a string, got " + type_of((*v)[i]));
+        } else {
+          for (size_t i = 0; i < v->size(); ++i)
+            if (!(*v)[i].is_object())
+              fail_at("", std::string(key) + "[" + std::to_string(i) + "]",
+                      "expected a JSON object, got " + type_of((*v)[i]));
+        }
+      }
+    opt_object(doc_, "asset", "");
+    opt_object(doc_, "extensions", "");
+    opt_index(doc_, "scene", "", top_size("scenes"), "scenes");
+    const json* lights = nullptr;
+    if (const json* e = member(doc_, "extensions"))
+      if (const json* k = member(*e, "KHR_lights_punctual")) {
+        want_object(*k, "", "extensions.KHR_lights_punctual");
+        if ((lights = member(*k, "lights"))) want_array(*lights, "", "extensions.KHR_lights_punctual.lights");
+      }
+    const size_t n_lights = lights ? lights->size() : 0;
+    const size_t n_nodes = top_size("nodes"), n_accessors = top_size("accessors"),
+                 n_views = top_size("bufferViews");
+
+    for (size_t i = 0; i < top_size("scenes"); ++i) {
+      const json& s = top("scenes")[i];
+      const std::string obj = object_label("scene", s, i);
+      opt_string(s, "name", obj);
+      opt_indices(s, "nodes", obj, n_nodes, "nodes");
+    }
+    for (size_t i = 0; i < n_nodes; ++i) {
+      const json& n = top("nodes")[i];
+      const std::string obj = object_label("node", n, i);
+      opt_string(n, "name", obj);
+      opt_indices(n, "children", obj, n_nodes, "nodes");
+      opt_index(n, "mesh", obj, top_size("meshes"), "meshes");
+      opt_index(n, "camera", obj, top_size("cameras"), "cameras");
+      opt_index(n, "skin", obj, top_size("skins"), "skins");
+      opt_numbers(n, "matrix", 16, obj);
+      opt_numbers(n, "translation", 3, obj);
+      opt_numbers(n, "rotation", 4, obj);
+      opt_numbers(n, "scale", 3, obj);
+      opt_numbers(n, "weights", 0, obj);
+      opt_object(n, "extensions", obj);
+      if (const json* e = member(n, "extensions"))
+        if (const json* l = member(*e, "KHR_lights_punctual")) {
+          want_object(*l, obj, "extensions.KHR_lights_punctual");
+          if (!member(*l, "light")) fail_at(obj, "extensions.KHR_lights_punctual.light", "missing");
+          opt_index(*l, "light", obj, n_lights, "lights", "extensions.KHR_lights_punctual.");
+        }
+    }
+    for (size_t i = 0; i < top_size("meshes"); ++i) {
+      const json& m = top("meshes")[i];
+      const std::string obj = object_label("mesh", m, i);
+      opt_string(m, "name", obj);
+      opt_numbers(m, "weights", 0, obj);
+      const json* prims = member(m, "primitives");
+      if (!prims) fail_at(obj, "primitives", "missing");
+      want_array(*prims, obj, "primitives");
+      for (size_t p = 0; p < prims->size(); ++p) {
+        const json& pr = (*prims)[p];
+        const std::string f = "primitives[" + std::to_string(p) + "]";
+        want_object(pr, obj, f);
+        const json* attrs = member(pr, "attributes");
+        if (!attrs) fail_at(obj, f + ".attributes", "missing");
+        want_object(*attrs, obj, f + ".attributes");
+        for (auto it = attrs->begin(); it != attrs->end(); ++it)
+          check_index(*it, obj, f + ".attributes." + printable_token(it.key()), n_accessors, "accessors");
+        opt_index(pr, "indices", obj, n_accessors, "accessors", f + ".");
+        opt_index(pr, "material", obj, top_size("materials"), "materials", f + ".", /*late_range=*/true);
+        opt_integer(pr, "mode", obj, 0, 6, f + ".");
+        if (const json* t = member(pr, "targets")) {
+          want_array(*t, obj, f + ".targets");
+          for (size_t k = 0; k < t->size(); ++k) {
+            const std::string tf = f + ".targets[" + std::to_string(k) + "]";
+            want_object((*t)[k], obj, tf);
+            for (auto it = (*t)[k].begin(); it != (*t)[k].end(); ++it)
+              check_index(*it, obj, tf + "." + printable_token(it.key()), n_accessors, "accessors");
+          }
+        }
+      }
+    }
+    for (size_t i = 0; i < n_accessors; ++i) {
+      const json& a = top("accessors")[i];
+      const std::string obj = object_label("accessor", a, i);
+      opt_index(a, "bufferView", obj, n_views, "bufferViews");
+      opt_integer(a, "byteOffset", obj, 0, kMaxBytes);
+      opt_integer(a, "componentType", obj, 5120, 5130);
+      opt_integer(a, "count", obj, 0, kMaxBytes);
+      opt_bool(a, "normalized", obj);
+      opt_string(a, "type", obj);
+      opt_numbers(a, "min", 0, obj);
+      opt_numbers(a, "max", 0, obj);
+      if (const json* s = member(a, "sparse")) {
+        want_object(*s, obj, "sparse");
+        opt_integer(*s, "count", obj, 0, kMaxBytes, "sparse.");
+        for (const char* part : {"indices", "values"})
+          if (const json* p = member(*s, part)) {
+            const std::string f = std::string("sparse.") + part;
+            want_object(*p, obj, f);
+            opt_index(*p, "bufferView", obj, n_views, "bufferViews", f + ".");
+            opt_integer(*p, "byteOffset", obj, 0, kMaxBytes, f + ".");
+            opt_integer(*p, "componentType", obj, 5120, 5130, f + ".");
+          }
+      }
+    }
+    for (size_t i = 0; i < n_views; ++i) {
+      const json& v = top("bufferViews")[i];
+      const std::string obj = object_label("bufferView", v, i);
+      if (!member(v, "buffer")) fail_at(obj, "buffer", "missing");
+      opt_index(v, "buffer", obj, top_size("buffers"), "buffers");
+      opt_integer(v, "byteOffset", obj, 0, kMaxBytes);
+      opt_integer(v, "byteLength", obj, 0, kMaxBytes);
+      opt_integer(v, "byteStride", obj, 0, 252);
+      opt_integer(v, "target", obj, 0, kMaxIndex);
+    }
+    for (size_t i = 0; i < top_size("buffers"); ++i) {
+      const json& b = top("buffers")[i];
+      const std::string obj = object_label("buffer", b, i);
+      opt_string(b, "uri", obj);
+      opt_integer(b, "byteLength", obj, 0, (long long)kMaxBinaryFileBytes);
+      if (const json* u = member(b, "uri")) check_uri(u->get<std::string>(), obj, kMaxBinaryFileBytes, false);
+    }
+    for (size_t i = 0; i < top_size("images"); ++i) {
+      const json& im = top("images")[i];
+      const std::string obj = object_label("image", im, i);
+      opt_string(im, "uri", obj);
+      opt_string(im, "mimeType", obj);
+      opt_string(im, "name", obj);
+      opt_index(im, "bufferView", obj, n_views, "bufferViews");
+      if (const json* u = member(im, "uri")) check_uri(u->get<std::string>(), obj, kMaxImageFileBytes, true);
+    }
+    for (size_t i = 0; i < top_size("textures"); ++i) {
+      const json& t = top("textures")[i];
+      const std::string obj = object_label("texture", t, i);
+      opt_index(t, "source", obj, top_size("images"), "images");
+      opt_index(t, "sampler", obj, top_size("samplers"), "samplers");
+      opt_object(t, "extensions", obj);
+    }
+    for (size_t i = 0; i < top_size("samplers"); ++i) {
+      const json& s = top("samplers")[i];
+      const std::string obj = object_label("sampler", s, i);
+      for (const char* k : {"magFilter", "minFilter", "wrapS", "wrapT"}) opt_integer(s, k, obj, 0, kMaxIndex);
+    }
+    for (size_t i = 0; i < top_size("materials"); ++i) {
+      const json& m = top("materials")[i];
+      const std::string obj = object_label("material", m, i);
+      opt_string(m, "name", obj);
+      if (const json* pbr = member(m, "pbrMetallicRoughness")) {
+        const std::string f = "pbrMetallicRoughness.";
+        want_object(*pbr, obj, "pbrMetallicRoughness");
+        opt_numbers(*pbr, "baseColorFactor", 4, obj, f);
+        opt_number(*pbr, "metallicFactor", obj, f);
+        opt_number(*pbr, "roughnessFactor", obj, f);
+        opt_texture_info(*pbr, "baseColorTexture", obj, f);
+        opt_texture_info(*pbr, "metallicRoughnessTexture", obj, f);
+      }
+      for (const char* t : {"normalTexture", "occlusionTexture", "emissiveTexture"}) opt_texture_info(m, t, obj, "");
+      opt_numbers(m, "emissiveFactor", 3, obj);
+      opt_string(m, "alphaMode", obj);
+      opt_number(m, "alphaCutoff", obj);
+      opt_bool(m, "doubleSided", obj);
+      opt_object(m, "extensions", obj);
+      if (const json* e = member(m, "extensions"))
+        for (const char* k : {"KHR_materials_emissive_strength", "KHR_materials_ior", "KHR_materials_transmission"})
+          opt_object(*e, k, obj, "extensions.");
+    }
+    for (size_t i = 0; i < top_size("cameras"); ++i) {
+      const json& c = top("cameras")[i];
+      const std::string obj = object_label("camera", c, i);
+      opt_string(c, "type", obj);
+      opt_string(c, "name", obj);
+      opt_object(c, "extensions", obj);
+      for (const char* proj : {"perspective", "orthographic"})
+        if (const json* p = member(c, proj)) {
+          want_object(*p, obj, proj);
+          for (const char* k : {"yfov", "aspectRatio", "znear", "zfar", "xmag", "ymag"})
+            opt_number(*p, k, obj, std::string(proj) + ".");
+        }
+    }
+    for (size_t i = 0; i < top_size("skins"); ++i) {
+      const json& s = top("skins")[i];
+      const std::string obj = object_label("skin", s, i);
+      opt_indices(s, "joints", obj, n_nodes, "nodes");
+      opt_index(s, "skeleton", obj, n_nodes, "nodes");
+      opt_index(s, "inverseBindMatrices", obj, n_accessors, "accessors");
+    }
+    for (size_t i = 0; i < top_size("animations"); ++i) {
+      const json& a = top("animations")[i];
+      const std::string obj = object_label("animation", a, i);
+      const json* samplers = member(a, "samplers");
+      if (samplers) want_array(*samplers, obj, "samplers");
+      const size_t n_samplers = samplers ? samplers->size() : 0;
+      for (size_t k = 0; k < n_samplers; ++k) {
+        const std::string f = "samplers[" + std::to_string(k) + "]";
+        want_object((*samplers)[k], obj, f);
+        opt_index((*samplers)[k], "input", obj, n_accessors, "accessors", f + ".");
+        opt_index((*samplers)[k], "output", obj, n_accessors, "accessors", f + ".");
+        opt_string((*samplers)[k], "interpolation", obj, f + ".");
+      }
+      if (const json* ch = member(a, "channels")) {
+        want_array(*ch, obj, "channels");
+        for (size_t k = 0; k < ch->size(); ++k) {
+          const std::string f = "channels[" + std::to_string(k) + "]";
+          want_object((*ch)[k], obj, f);
+          opt_index((*ch)[k], "sampler", obj, n_samplers, "samplers", f + ".");
+          if (const json* t = member((*ch)[k], "target")) {
+            want_object(*t, obj, f + ".target");
+            opt_index(*t, "node", obj, n_nodes, "nodes", f + ".target.");
+            opt_string(*t, "path", obj, f + ".target.");
+          }
+        }
+      }
+    }
+    for (size_t i = 0; i < n_lights; ++i) {
+      const json& l = (*lights)[i];
+      const std::string obj = object_label("KHR_lights_punctual light", l, i);
+      want_object(l, "", "extensions.KHR_lights_punctual.lights[" + std::to_string(i) + "]");
+      opt_string(l, "type", obj);
+      opt_string(l, "name", obj);
+      opt_numbers(l, "color", 3, obj);
+      opt_number(l, "intensity", obj);
+      opt_number(l, "range", obj);
+      if (const json* s = member(l, "spot")) {
+        want_object(*s, obj, "spot");
+        opt_number(*s, "innerConeAngle", obj, "spot.");
+        opt_number(*s, "outerConeAngle", obj, "spot.");
+      }
+    }
+  }
+
+  // A buffer's or image's uri: a data: URI (decoded by tinygltf), or a file name, relative
+  // to the scene's directory or absolute, with %XX escapes; the file must be a regular file
+  // of at most `limit` bytes. A missing image file is left to tinygltf (a warning; a texture
+  // that uses it fails in texture_for, naming the image).
+  void check_uri(const std::string& uri, const std::string& object, uint64_t limit, bool image) {
+    if (uri.empty()) fail_at(object, "uri", "empty (give a file name or a data: URI)");
+    if (uri.rfind("data:", 0) == 0) return;
+    const std::string shown = "'" + printable_token(uri) + "'";
+    std::string decoded;
+    auto hex = [](char c) {
+      return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F');
+    };
+    auto val = [](char c) { return c <= '9' ? c - '0' : (c | 0x20) - 'a' + 10; };
+    for (size_t i = 0; i < uri.size(); ++i) {
+      if (uri[i] == '%') {
+        if (i + 2 >= uri.size() || !hex(uri[i + 1]) || !hex(uri[i + 2]))
+          fail_at(object, "uri", shown + ": malformed %-escape at character " + std::to_string(i + 1) +
+                                     " (expected % and two hex digits)");
+        const char c = char(val(uri[i + 1]) * 16 + val(uri[i + 2]));
+        if (c == '\0') fail_at(object, "uri", shown + ": %00 is not allowed in a file name");
+        decoded += c;
+        i += 2;
+      } else {
+        decoded += uri[i] == '+' ? ' ' : uri[i];  // as tinygltf decodes it
+      }
+    }
+    const size_t colon = decoded.find(':'), slash = decoded.find('/');
+    if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
+      fail_at(object, "uri", shown + ": only file names and data: URIs are supported");
+    fs::path file = decoded;
+    if (file.is_relative()) file = base_dir_ / file;
+    const std::string problem = input_file_problem(file, limit);
+    if (!problem.empty() && !(image && problem == "file not found"))
+      fail_at(object, "uri", shown + ": " + file.string() + ": " + problem);
+    // The name tinygltf will ask fs_read for (its JoinPath(base_dir, decoded)).
+    const std::string base = base_dir_.string();
+    const std::string asked = base.empty() ? decoded : base.back() == '/' ? base + decoded : base + "/" + decoded;
+    allowed_files_[asked] = {file, limit};
+  }
+
+  // ---- tinygltf callbacks: reads only what check_uri allowed, with its checks ----------------
+  static bool fs_exists(const std::string& name, void* self) {
+    const Loader* l = static_cast<const Loader*>(self);
+    auto it = l->allowed_files_.find(name);
+    return it != l->allowed_files_.end() && input_file_problem(it->second.path, it->second.limit).empty();
+  }
+  static std::string fs_expand(const std::string& name, void*) { return name; }
+  static bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& name, void* self) {
+    const Loader* l = static_cast<const Loader*>(self);
+    auto it = l->allowed_files_.find(name);
+    if (it == l->allowed_files_.end()) {
+      if (err) *err = "not a file named by a checked uri";
+      return false;
+    }
+    std::string problem;
+    if (!read_input_file(it->second.path, it->second.limit, out, &problem)) {
+      if (err) *err = problem;
+      return false;
+    }
+    return true;
+  }
+  static bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err = "stokes does not write glTF files";
+    return false;
+  }
+
+  // "image 'name' (index 2) ('file.png')" for messages.
+  std::string image_label(int index) const {
+    const json& images = top("images");
+    if (index < 0 || size_t(index) >= images.size()) return "image " + std::to_string(index);
+    const json& im = images[size_t(index)];
+    std::string s = object_label("image", im, size_t(index));
+    if (const json* u = member(im, "uri"); u && u->is_string() && u->get<std::string>().rfind("data:", 0) != 0)
+      s += " ('" + printable_token(u->get<std::string>()) + "')";
+    return s;
+  }
+
+  // The image's dimensions from its header (stbi_info_from_memory) against kMaxImagePixels
+  // before anything is decoded; then tinygltf's own decoder.
+  static bool load_image(tg::Image* image, const int index, std::string* err, std::string* warn, int req_w,
+                         int req_h, const unsigned char* bytes, int size, void* self) {
+    Loader* l = static_cast<Loader*>(self);
+    int w = 0, h = 0, comp = 0;
+    if (!stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
+      const char* why = stbi_failure_reason();
+      l->image_error_ = l->image_label(index) + ": not an image stb_image can read (PNG, JPEG, BMP, ...)" +
+                        (why ? std::string(": ") + why : std::string());
+      if (err) *err += l->image_error_ + "\n";
+      return false;
+    }
+    if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxImagePixels) {
+      l->image_error_ = l->image_label(index) + ": " + std::to_string(w) + " x " + std::to_string(h) +
+                        " pixels, more than the limit of " + std::to_string(kMaxImagePixels) +
+                        " pixels (8192 x 8192)";
+      if (err) *err += l->image_error_ + "\n";
+      return false;
+    }
+    try {
+      if (tg::LoadImageData(image, index, err, warn, req_w, req_h, bytes, size, nullptr)) return true;
+    } catch (const std::bad_alloc&) {
+    }
+    l->image_error_ = l->image_label(index) + ": could not be decoded";
+    return false;
   }
 
   void check_extensions() {
     for (const auto& e : model_.extensionsRequired)
-      if (!supported_extensions().count(e)) fail("required extension '" + e + "' is not supported");
+      if (!supported_extensions().count(e))
+        fail("required extension '" + printable_token(e) + "' is not supported");
     for (const auto& e : model_.extensionsUsed)
-      if (!supported_extensions().count(e)) warn("extension '" + e + "' is not supported and is ignored");
+      if (!supported_extensions().count(e))
+        warn("extension '" + printable_token(e) + "' is not supported and is ignored");
   }
 
   static json parse_ext(const std::string& s) {
@@ -282,7 +842,8 @@ class Loader {
     if (!o.contains(key)) return fallback;
     if (!o[key].is_number()) ctx.fail(field, std::string("expected a number, got ") + o[key].type_name());
     double v = o[key].get<double>();
-    if (!std::isfinite(v)) ctx.fail(field, "must be finite");
+    if (!std::isfinite(v) || std::fabs(v) > kMaxFloat)
+      ctx.fail(field, "must be finite in single precision (|x| <= 3.4e+38)");
     return v;
   }
 
@@ -322,8 +883,8 @@ class Loader {
                       "extensions.KHR_materials_transmission.transmissionFactor");
     const double ior = ext_number(exts, "KHR_materials_ior", "ior", 1.5, ctx);
     const double strength = ext_number(exts, "KHR_materials_emissive_strength", "emissiveStrength", 1.0, ctx);
-    if (strength < 0.0)
-      ctx.fail("extensions.KHR_materials_emissive_strength.emissiveStrength", "must not be negative");
+    if (strength < 0.0 || strength > kMaxSpectralValue)
+      ctx.fail("extensions.KHR_materials_emissive_strength.emissiveStrength", "must lie in [0, 1e+30]");
 
     m.reflectance = rgb_reflectance_spectrum(base);
     m.roughness = perceptual * perceptual;
@@ -344,7 +905,7 @@ class Loader {
       warn(ctx.object + ": ignored textures: " + list);
     }
     if (gm.alphaMode != "OPAQUE")
-      warn(ctx.object + ": alphaMode " + gm.alphaMode + " is ignored (rendered opaque)");
+      warn(ctx.object + ": alphaMode " + printable_token(gm.alphaMode) + " is ignored (rendered opaque)");
 
     if (transmission > 0.0) {
       if (ior <= 0.0) ctx.fail("extensions.KHR_materials_ior.ior", "must be > 0 for a transmissive material");
@@ -369,6 +930,10 @@ class Loader {
       }
       if (e[0] > 0.0 || e[1] > 0.0 || e[2] > 0.0) {
         m.emission = rgb_illuminant_spectrum(e);
+        if (!(m.emission.max_value() <= kMaxSpectralValue))
+          ctx.fail("emissiveFactor x extensions.KHR_materials_emissive_strength.emissiveStrength",
+                   "the emitted radiance reaches " + std::to_string(m.emission.max_value()) +
+                       ", more than the limit of 1e+30");
         m.emissive = m.emission.max_value() > 0.0;
         m.two_sided = gm.doubleSided;
       }
@@ -392,8 +957,7 @@ class Loader {
     if (img.width <= 0 || img.height <= 0 || img.component < 1 || img.component > 4 ||
         (img.bits != 8 && img.bits != 16) ||
         img.image.size() < size_t(img.width) * size_t(img.height) * size_t(img.component) * bytes) {
-      fail(owner + ": baseColorTexture: image " + std::to_string(source) +
-           (img.uri.empty() || img.uri.rfind("data:", 0) == 0 ? std::string() : " ('" + img.uri + "')") +
+      fail(owner + ": baseColorTexture: " + image_label(source) +
            " could not be loaded or decoded (8- or 16-bit PNG/JPEG/BMP/... that stb_image reads)");
     }
     Texture t;
@@ -506,6 +1070,9 @@ class Loader {
   }
 
   // ---- nodes -------------------------------------------------------------------------------
+  // Instances are counted before anything is expanded: a node graph that is a DAG places a
+  // mesh once per path from a root, which a few kilobytes can make 2^60. The traversal is
+  // iterative (a chain of 10^5 nested nodes is fine) and refuses cycles.
   void traverse_default_scene() {
     std::vector<int> roots;
     if (model_.scenes.empty()) {
@@ -516,6 +1083,8 @@ class Loader {
       for (size_t i = 0; i < model_.nodes.size(); ++i)
         if (!is_child[i]) roots.push_back(int(i));
       if (!roots.empty()) warn("no scenes in the file: using every root node");
+      if (roots.empty() && !model_.nodes.empty())
+        fail("no scenes in the file and every node is a child (cycle in the node hierarchy)");
     } else {
       int s = model_.defaultScene < 0 ? 0 : model_.defaultScene;
       if (size_t(s) >= model_.scenes.size())
@@ -523,8 +1092,123 @@ class Loader {
              " scenes)");
       roots = model_.scenes[size_t(s)].nodes;
     }
-    on_path_.assign(model_.nodes.size(), 0);
-    for (int r : roots) visit(r, glm::dmat4(1.0));
+    const size_t n_nodes = model_.nodes.size();
+    for (int r : roots)
+      if (r < 0 || size_t(r) >= n_nodes)
+        fail("node " + std::to_string(r) + " is out of range (" + std::to_string(n_nodes) + " nodes)");
+
+    // Depth-first order with an explicit stack; a child still on the stack is a cycle.
+    std::vector<uint8_t> state(n_nodes, 0);  // 0 unseen, 1 on the stack, 2 done
+    std::vector<int> post;
+    struct Frame {
+      int node;
+      size_t next_child;
+    };
+    std::vector<Frame> stack;
+    for (int r : roots) {
+      if (state[size_t(r)]) continue;
+      state[size_t(r)] = 1;
+      stack.push_back({r, 0});
+      while (!stack.empty()) {
+        Frame& f = stack.back();
+        const std::vector<int>& children = model_.nodes[size_t(f.node)].children;
+        if (f.next_child < children.size()) {
+          const int c = children[f.next_child++];
+          if (c < 0 || size_t(c) >= n_nodes)
+            fail(node_label(f.node) + ": child " + std::to_string(c) + " is out of range (" +
+                 std::to_string(n_nodes) + " nodes)");
+          if (state[size_t(c)] == 1)
+            fail(node_label(c) + " is its own ancestor (cycle in the node hierarchy, through " +
+                 node_label(f.node) + ")");
+          if (state[size_t(c)] == 0) {
+            state[size_t(c)] = 1;
+            stack.push_back({c, 0});
+          }
+        } else {
+          state[size_t(f.node)] = 2;
+          post.push_back(f.node);
+          stack.pop_back();
+        }
+      }
+    }
+
+    // Instances of each node: the number of paths to it from the roots (reverse post-order
+    // visits parents before children), saturating.
+    std::vector<uint64_t> instances(n_nodes, 0);
+    for (int r : roots) instances[size_t(r)] = saturating_add(instances[size_t(r)], 1);
+    for (auto it = post.rbegin(); it != post.rend(); ++it)
+      for (int c : model_.nodes[size_t(*it)].children)
+        instances[size_t(c)] = saturating_add(instances[size_t(c)], instances[size_t(*it)]);
+    std::vector<uint64_t> mesh_triangles(model_.meshes.size(), std::numeric_limits<uint64_t>::max());
+    uint64_t triangles = 0, node_instances = 0;
+    for (int n : post) {
+      if (!instances[size_t(n)]) continue;
+      node_instances = saturating_add(node_instances, instances[size_t(n)]);
+      const int mesh = model_.nodes[size_t(n)].mesh;
+      if (mesh < 0) continue;
+      if (size_t(mesh) >= model_.meshes.size())
+        fail(node_label(n) + ": mesh " + std::to_string(mesh) + " is out of range (" +
+             std::to_string(model_.meshes.size()) + " meshes)");
+      uint64_t& t = mesh_triangles[size_t(mesh)];
+      if (t == std::numeric_limits<uint64_t>::max()) t = triangle_count(mesh);
+      triangles = saturating_add(triangles, saturating_mul(t, instances[size_t(n)]));
+    }
+    if (triangles > options_.max_triangles)
+      fail("the scene has " + count_text(triangles) + " triangles after instancing (meshes times the nodes "
+           "that place them), more than the limit of " + std::to_string(options_.max_triangles) +
+           "; stokes render/info --max-triangles N raises it");
+    const uint64_t max_nodes = std::max<uint64_t>(kMinMaxNodeInstances, options_.max_triangles);
+    if (node_instances > max_nodes)
+      fail("the node hierarchy places " + count_text(node_instances) + " node instances, more than the limit of " +
+           std::to_string(max_nodes) + " (the larger of 2^24 and --max-triangles)");
+
+    // Expand, in the order of a recursive pre-order visit.
+    struct Item {
+      int node;
+      glm::dmat4 parent;
+    };
+    std::vector<Item> todo;
+    for (auto r = roots.rbegin(); r != roots.rend(); ++r) todo.push_back({*r, glm::dmat4(1.0)});
+    while (!todo.empty()) {
+      const Item item = todo.back();
+      todo.pop_back();
+      const glm::dmat4 world = visit(item.node, item.parent);
+      const std::vector<int>& children = model_.nodes[size_t(item.node)].children;
+      for (size_t k = children.size(); k-- > 0;) todo.push_back({children[k], world});
+    }
+  }
+
+  std::string node_label(int index) const {
+    return quoted_name("node", model_.nodes[size_t(index)].name, index);
+  }
+
+  // Triangles one instance of mesh `m` adds (its accessors checked on the way).
+  uint64_t triangle_count(int m) const {
+    const tg::Mesh& mesh = model_.meshes[size_t(m)];
+    uint64_t total = 0;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const tg::Primitive& prim = mesh.primitives[p];
+      const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+      if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+          mode != TINYGLTF_MODE_TRIANGLE_FAN)
+        continue;
+      const std::string label = quoted_name("mesh", mesh.name, m) + " primitive " + std::to_string(p);
+      size_t n = 0;
+      if (prim.indices >= 0) {
+        n = accessor(prim.indices, label + " indices", TINYGLTF_TYPE_SCALAR,
+                     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
+                     false)
+                .count;
+      } else {
+        auto it = prim.attributes.find("POSITION");
+        if (it == prim.attributes.end()) fail(label + ": has no POSITION attribute");
+        n = accessor(it->second, label + " POSITION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false)
+                .count;
+      }
+      total = saturating_add(total, mode == TINYGLTF_MODE_TRIANGLES ? n / 3 : n >= 3 ? n - 2 : 0);
+    }
+    return total;
   }
 
   glm::dmat4 local_matrix(const tg::Node& n, int index) const {
@@ -554,16 +1238,16 @@ class Loader {
     return t * r * s;
   }
 
-  void visit(int index, const glm::dmat4& parent) {
-    if (index < 0 || size_t(index) >= model_.nodes.size())
-      fail("node " + std::to_string(index) + " is out of range (" + std::to_string(model_.nodes.size()) +
-           " nodes)");
-    if (on_path_[size_t(index)])
-      fail("node " + std::to_string(index) + " is its own ancestor (cycle in the node hierarchy)");
-    on_path_[size_t(index)] = 1;
+  // One node instance: its mesh, camera and light; returns its world matrix.
+  glm::dmat4 visit(int index, const glm::dmat4& parent) {
     const tg::Node& n = model_.nodes[size_t(index)];
     const glm::dmat4 world = parent * local_matrix(n, index);
     const std::string label = quoted_name("node", n.name, index);
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r)
+        if (!std::isfinite(world[c][r]) || std::fabs(world[c][r]) > kMaxFloat)
+          fail(label + ": its world transform (the product of its and its ancestors' transforms) is not "
+                       "finite in single precision");
 
     if (n.mesh >= 0) {
       if (size_t(n.mesh) >= model_.meshes.size())
@@ -574,7 +1258,7 @@ class Loader {
         const std::string prim_label =
             quoted_name("mesh", mesh.name, n.mesh) + " primitive " + std::to_string(p);
         const size_t first = scene_.triangles.size();
-        add_primitive(mesh.primitives[p], prim_label, world);
+        add_primitive(mesh.primitives[p], prim_label, label, world);
         primitive_ranges_.push_back({first, scene_.triangles.size(), prim_label + " in " + label});
       }
     }
@@ -592,8 +1276,7 @@ class Loader {
         fail(label + ": extensions.KHR_lights_punctual.light must be a light index");
       add_light(l["light"].get<long long>(), n, label, world);
     }
-    for (int c : n.children) visit(c, world);
-    on_path_[size_t(index)] = 0;
+    return world;
   }
 
   // ---- geometry ----------------------------------------------------------------------------
@@ -649,7 +1332,8 @@ class Loader {
     return v;
   }
 
-  void add_primitive(const tg::Primitive& prim, const std::string& label, const glm::dmat4& world) {
+  void add_primitive(const tg::Primitive& prim, const std::string& label, const std::string& node,
+                     const glm::dmat4& world) {
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
     if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP ||
         mode == TINYGLTF_MODE_LINE_STRIP) {
@@ -736,7 +1420,12 @@ class Loader {
     const glm::dmat3 normal_matrix = det != 0.0 ? glm::transpose(glm::inverse(m3)) : m3;
     const bool flip = det < 0.0;
     auto world_pos = [&](uint32_t i) {
-      return glm::dvec3(world * glm::dvec4(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2), 1.0));
+      const glm::dvec3 p(world * glm::dvec4(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2), 1.0));
+      if (!(std::fabs(p.x) <= kMaxCoordinate && std::fabs(p.y) <= kMaxCoordinate &&
+            std::fabs(p.z) <= kMaxCoordinate))
+        fail(label + " in " + node + ": vertex " + std::to_string(i) +
+             " lies beyond +-1e18 in world space (or is not finite)");
+      return p;
     };
     auto texcoord = [&](uint32_t i) {
       return uv ? glm::vec2(float(uv->get(i, 0)), float(uv->get(i, 1))) : glm::vec2(0.0f);
@@ -792,7 +1481,7 @@ class Loader {
     else if (gl.type == "directional")
       l.type = LightType::kDirectional;
     else
-      fail(label + ": type: unknown light type '" + gl.type + "' (known: point, spot, directional)");
+      fail(label + ": type: unknown light type '" + printable_token(gl.type) + "' (known: point, spot, directional)");
     Vec3d colour{1.0, 1.0, 1.0};
     if (!gl.color.empty()) {
       if (gl.color.size() != 3) fail(label + ": color: expected 3 numbers");
@@ -807,6 +1496,9 @@ class Loader {
     if (!std::isfinite(gl.range) || gl.range < 0.0)
       fail(label + ": range: must be finite and >= 0 (0: infinite)");
     l.emission = photometric_to_radiometric(colour, gl.intensity);
+    if (!(l.emission.max_value() <= kMaxSpectralValue))
+      fail(label + ": intensity: " + std::to_string(gl.intensity) + " gives a spectral radiometric value of " +
+           std::to_string(l.emission.max_value()) + ", more than the limit of 1e+30");
     l.range = float(gl.range);
     if (l.type == LightType::kSpot) {
       const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
@@ -815,7 +1507,11 @@ class Loader {
       l.inner_cone = float(inner);
       l.outer_cone = float(outer);
     }
-    l.position = glm::vec3(world * glm::dvec4(0.0, 0.0, 0.0, 1.0));
+    const glm::dvec3 at(world * glm::dvec4(0.0, 0.0, 0.0, 1.0));
+    if (!(std::fabs(at.x) <= kMaxCoordinate && std::fabs(at.y) <= kMaxCoordinate &&
+          std::fabs(at.z) <= kMaxCoordinate))
+      fail(label + " in " + node_label + ": position beyond +-1e18 in world space");
+    l.position = glm::vec3(at);
     l.direction =
         safe_normalize(glm::dmat3(world) * glm::dvec3(0.0, 0.0, -1.0), glm::vec3(0.0f, 0.0f, -1.0f));
     scene_.lights.push_back(l);
@@ -825,8 +1521,8 @@ class Loader {
   std::string camera_label(const CameraInstance& ci) const {
     const auto& cam = model_.cameras[size_t(ci.camera)];
     const auto& node = model_.nodes[size_t(ci.node)];
-    std::string s = "'" + (cam.name.empty() ? "camera " + std::to_string(ci.camera) : cam.name) + "'";
-    if (!node.name.empty()) s += " (node '" + node.name + "')";
+    std::string s = "'" + (cam.name.empty() ? "camera " + std::to_string(ci.camera) : printable_token(cam.name)) + "'";
+    if (!node.name.empty()) s += " (node '" + printable_token(node.name) + "')";
     return s;
   }
 
@@ -837,16 +1533,39 @@ class Loader {
     c.name = !gc.name.empty() ? gc.name : node.name;
     c.from_file = true;
     const glm::dmat3 m3(ci.world);
-    c.position = glm::vec3(ci.world * glm::dvec4(0.0, 0.0, 0.0, 1.0));
-    const glm::dvec3 f = glm::normalize(m3 * glm::dvec3(0.0, 0.0, -1.0));
-    glm::dvec3 u = m3 * glm::dvec3(0.0, 1.0, 0.0);
-    u = glm::normalize(u - glm::dot(u, f) * f);
+    const std::string who = "camera " + camera_label(ci);
+    const glm::dvec3 at(ci.world * glm::dvec4(0.0, 0.0, 0.0, 1.0));
+    if (!(std::fabs(at.x) <= kMaxCoordinate && std::fabs(at.y) <= kMaxCoordinate &&
+          std::fabs(at.z) <= kMaxCoordinate))
+      fail(who + ": position beyond +-1e18 in world space (or not finite)");
+    c.position = glm::vec3(at);
+    // A singular transform (a zero scale, an all-zero matrix) gives no viewing direction.
+    const double det = glm::determinant(m3);
+    const glm::dvec3 f_raw = m3 * glm::dvec3(0.0, 0.0, -1.0), u_raw = m3 * glm::dvec3(0.0, 1.0, 0.0);
+    const double fl = glm::length(f_raw), ul = glm::length(u_raw);
+    if (!std::isfinite(det) || det == 0.0 || !(fl > 0.0) || !(ul > 0.0) || !std::isfinite(fl) || !std::isfinite(ul))
+      fail(who + ": its world transform is singular or not finite (a zero scale or matrix?); a camera needs "
+                 "an invertible transform");
+    const glm::dvec3 f = f_raw / fl;
+    glm::dvec3 u = u_raw / ul;
+    u = u - glm::dot(u, f) * f;
+    if (!(glm::length(u) > 1e-9))
+      fail(who + ": its world transform is singular (the up and viewing directions are parallel)");
+    u = glm::normalize(u);
     c.forward = glm::vec3(f);
     c.up = glm::vec3(u);
     c.right = glm::vec3(glm::cross(f, u));
     const auto& p = gc.perspective;
-    if (!(p.yfov > 0.0) || !(p.yfov < kPi)) fail("camera " + camera_label(ci) + ": yfov must lie in (0, pi)");
+    if (!(p.yfov >= kMinYfov) || !(p.yfov <= kPi - kMinYfov))
+      fail(who + ": perspective.yfov must lie in [1e-4, pi - 1e-4] radians, got " + std::to_string(p.yfov));
     c.yfov = float(p.yfov);
+    const json& given = top("cameras")[size_t(ci.camera)].value("perspective", json::object());
+    if (given.contains("aspectRatio") && !(p.aspectRatio >= kMinAspect && p.aspectRatio <= kMaxAspect))
+      fail(who + ": perspective.aspectRatio must lie in [1e-4, 1e4], got " + given["aspectRatio"].dump());
+    if (given.contains("znear") && !(p.znear > 0.0 && p.znear <= kMaxCoordinate))
+      fail(who + ": perspective.znear must lie in (0, 1e18], got " + given["znear"].dump());
+    if (given.contains("zfar") && !(p.zfar > p.znear))
+      fail(who + ": perspective.zfar must be greater than znear, got " + given["zfar"].dump());
     c.aspect_ratio = p.aspectRatio > 0.0 ? float(p.aspectRatio) : 0.0f;
     c.znear = p.znear > 0.0 ? float(p.znear) : 0.0f;
     c.filters = camera_filters_[size_t(ci.camera)];
@@ -880,6 +1599,8 @@ class Loader {
   }
 
   void choose_camera() {
+    for (const auto& ci : cameras_)
+      if (model_.cameras[size_t(ci.camera)].type == "perspective") (void)make_camera(ci);
     if (!options_.camera_name.empty()) {
       for (const auto& ci : cameras_) {
         const auto& cam = model_.cameras[size_t(ci.camera)];
@@ -907,13 +1628,19 @@ class Loader {
 
   fs::path path_;
   std::string file_;
+  json doc_;  // the file's JSON, as pre-scanned
+  struct AllowedFile {
+    fs::path path;
+    uint64_t limit;
+  };
+  std::map<std::string, AllowedFile> allowed_files_;  // what fs_read may read (check_uri)
+  std::string image_error_;                            // set by load_image
   fs::path base_dir_;
   LoadOptions options_;
   tg::Model model_;
   Scene scene_;
   std::map<int, int> image_to_texture_;
   int default_material_ = -1;
-  std::vector<char> on_path_;
   std::vector<CameraInstance> cameras_;
   std::vector<std::vector<CameraFilter>> camera_filters_;  // per glTF camera (STOKES_camera)
   std::map<int, std::string> axis_field_;                  // polarizer/retarder material -> its axis field
@@ -927,7 +1654,18 @@ class Loader {
 }  // namespace
 
 Scene load_gltf(const std::filesystem::path& path, const LoadOptions& options) {
-  return Loader(path, options).run();
+  // Bad input ends in an InputError naming the file, whatever fails underneath.
+  try {
+    return Loader(path, options).run();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw InputError(path.string() + ": out of host memory while loading the scene");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": malformed JSON value (" + printable_token(e.what(), 64) + ")");
+  } catch (const std::exception& e) {
+    throw InputError(path.string() + ": cannot load the scene (" + printable_token(e.what(), 64) + ")");
+  }
 }
 
 }  // namespace stokes

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/input_file.h"
 #include "spectra/colour.h"
 #include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
@@ -52,6 +53,16 @@ double finite_number(const json& v, const JsonContext& ctx, const std::string& f
   if (!v.is_number()) ctx.fail(field, std::string("expected a number, got ") + v.type_name());
   double d = v.get<double>();
   if (!std::isfinite(d)) ctx.fail(field, "must be finite");
+  if (std::fabs(d) > kMaxFloat)
+    ctx.fail(field, "must be finite in single precision (|x| <= 3.4e+38), got " + fmt(d));
+  return d;
+}
+
+// An angle in degrees, |angle| <= kMaxAngleDeg.
+double angle_deg(const json& v, const JsonContext& ctx, const std::string& field) {
+  const double d = finite_number(v, ctx, field);
+  if (std::fabs(d) > kMaxAngleDeg)
+    ctx.fail(field, "an angle must lie in [-1e+06, 1e+06] degrees, got " + fmt(d));
   return d;
 }
 
@@ -81,6 +92,8 @@ void check_range(const Spectrum& s, SpectrumRole role, const JsonContext& ctx, c
   for (size_t i = 0; i < v.size(); ++i) {
     std::string where = wl.empty() ? std::string() : " at " + fmt(wl[i]) + " nm";
     if (!std::isfinite(v[i])) ctx.fail(field, "value" + where + " is not finite");
+    if (std::fabs(v[i]) > kMaxSpectralValue)
+      ctx.fail(field, "values must lie within +-" + fmt(kMaxSpectralValue) + ", got " + fmt(v[i]) + where);
     switch (role) {
       case SpectrumRole::kReflectance:
         if (v[i] < 0.0 || v[i] > 1.0)
@@ -108,7 +121,7 @@ Spectrum parse_spectrum_object(const json& v, SpectrumRole role, const JsonConte
     bool known = false;
     for (const char* k : kKeys) known |= it.key() == k;
     if (!known)
-      ctx.fail(field + "." + it.key(),
+      ctx.fail(field + "." + printable_token(it.key()),
                "unknown key in a spectrum object (expected {\"blackbody\": K}, {\"rgb\": [r, g, b]}, "
                "{\"wavelengths\": [...], \"values\": [...]} or {\"file\": \"x.csv\"[, \"column\": n]})");
   }
@@ -154,7 +167,7 @@ Spectrum parse_spectrum_object(const json& v, SpectrumRole role, const JsonConte
     std::filesystem::path p = v["file"].get<std::string>();
     if (p.is_relative()) p = ctx.base_dir / p;
     try {
-      return load_spectrum_csv(p, column);
+      return load_spectrum_csv(p, column, QuoteFileText::kNo);  // never quote what a scene points at
     } catch (const InputError& e) {
       ctx.fail(f, e.what());
     }
@@ -170,7 +183,8 @@ Spectrum parse_spectrum_object(const json& v, SpectrumRole role, const JsonConte
              std::to_string(wl.size()) + " wavelengths but " + std::to_string(vals.size()) + " values");
   if (wl.size() < 2) ctx.fail(field + ".wavelengths", "a table needs at least 2 samples");
   for (size_t i = 0; i < wl.size(); ++i) {
-    if (wl[i] <= 0.0) ctx.fail(field + ".wavelengths", "wavelengths must be > 0 nm, got " + fmt(wl[i]));
+    if (wl[i] <= 0.0 || wl[i] > kMaxWavelengthNm)
+      ctx.fail(field + ".wavelengths", "wavelengths must be > 0 nm and at most 1e+06 nm, got " + fmt(wl[i]));
     if (i > 0 && !(wl[i] > wl[i - 1]))
       ctx.fail(field + ".wavelengths", "must be strictly increasing (" + fmt(wl[i - 1]) + " then " +
                                            fmt(wl[i]) + " at index " + std::to_string(i) + ")");
@@ -206,6 +220,9 @@ class Params {
   }
   double required_number(const char* key, const std::string& why = "") const {
     return finite_number(required(key, why), ctx_, field(key));
+  }
+  double required_angle(const char* key, const std::string& why = "") const {
+    return angle_deg(required(key, why), ctx_, field(key));
   }
   // A direction [x, y, z]: three finite numbers, not all zero; returned normalised.
   glm::vec3 direction(const char* key, const std::string& why = "") const {
@@ -324,6 +341,11 @@ void parse_emitter(const Params& p, Material& m) {
   Spectrum s = p.spectrum("spectrum", SpectrumRole::kEmission);
   double radiance = p.number("radiance", 1.0);
   if (radiance < 0.0) p.fail("radiance", "must not be negative, got " + fmt(radiance));
+  if (radiance > kMaxSpectralValue)
+    p.fail("radiance", "must be at most " + fmt(kMaxSpectralValue) + ", got " + fmt(radiance));
+  if (s.max_value() * radiance > kMaxSpectralValue)
+    p.fail("radiance", "radiance x spectrum reaches " + fmt(s.max_value() * radiance) + ", more than " +
+                           fmt(kMaxSpectralValue));
   m.emission = s.scaled(radiance);
   m.emissive = m.emission.max_value() > 0.0;
   m.two_sided = p.boolean("two_sided", false);
@@ -359,13 +381,15 @@ void retardance(const Params& p, double* rad, double* wavelength) {
   *wavelength = 0.0;
   if (waves || p.has("wavelength")) {
     *wavelength = p.required_number("wavelength", "\"waves\" need the wavelength in nm they are counted at");
-    if (*wavelength <= 0.0) p.fail("wavelength", "must be > 0 nm, got " + fmt(*wavelength));
+    if (*wavelength <= 0.0 || *wavelength > kMaxWavelengthNm)
+      p.fail("wavelength", "must be > 0 nm and at most 1e+06 nm, got " + fmt(*wavelength));
   }
   const char* key = deg ? "retardance_deg" : "waves";
   const double given = p.required_number(key);
   *rad = deg ? given * kDegree : 2.0 * kPi * given;
-  if (!std::isfinite(*rad))
-    p.fail(key, "the retardance must be finite, got " + fmt(given) + (deg ? " degrees" : " waves"));
+  if (!std::isfinite(*rad) || std::fabs(*rad) > kMaxAngleDeg * kDegree)
+    p.fail(key, "the retardance must lie within +-1e+06 degrees (2778 waves), got " + fmt(given) +
+                    (deg ? " degrees" : " waves"));
 }
 
 // ---- sheets: thin two-sided materials a ray passes straight through -----------------------
@@ -386,7 +410,7 @@ void parse_retarder(const Params& p, Material& m) {
 
 void parse_rotator(const Params& p, Material& m) {
   m.type = MaterialType::kRotator;
-  m.rotation_rad = p.required_number("angle_deg", "the rotation in degrees") * kDegree;
+  m.rotation_rad = p.required_angle("angle_deg", "the rotation in degrees") * kDegree;
 }
 
 void parse_filter(const Params& p, Material& m) {
@@ -446,7 +470,8 @@ ReradiationMatrix donaldson_matrix(const Params& p) {
                             " (give a Donaldson matrix file, .csv or raw .BFC, relative to the scene file, "
                             "or a shipped measured material: " +
                             join(named_reradiation_names()) + ")");
-  return p.lookup("donaldson", [&] { return load_reradiation_file(path); });
+  return p.lookup("donaldson",
+                  [&] { return load_reradiation_file(path, kReradiationEnergyTolerance, QuoteFileText::kNo); });
 }
 
 ReradiationMatrix parametric_matrix(const Params& p) {
@@ -484,7 +509,7 @@ void parse_fluorescent(const Params& p, Material& m) {
                "\"bfc450:<NAME>\"), or \"excitation\", \"emission\" and \"yield\"");
   ReradiationMatrix r = parametric ? parametric_matrix(p) : donaldson_matrix(p);
   for (const std::string& w : r.warnings) p.warn(parametric ? "" : "donaldson", w);
-  m.reflectance = r.reflectance();
+  m.reflectance = p.lookup(parametric ? "grid" : "donaldson", [&] { return r.reflectance(); });
   m.reradiation = std::make_shared<const ReradiationMatrix>(std::move(r));
 }
 
@@ -496,8 +521,8 @@ void check_keys(const json& obj, const JsonContext& ctx, const std::string& pref
     bool known = false;
     for (const auto& k : keys) known |= it.key() == k;
     if (!known)
-      ctx.fail(prefix + "." + it.key(),
-               "unknown parameter for type '" + type + "' (known: " + join(keys) + ")");
+      ctx.fail(prefix + "." + printable_token(it.key()),
+               "unknown parameter for type '" + printable_token(type) + "' (known: " + join(keys) + ")");
   }
 }
 
@@ -530,7 +555,7 @@ const std::vector<TypeEntry>& type_table() {
 void parse_camera_polarizer(const Params& p, CameraFilter& f) {
   f.type = MaterialType::kPolarizer;
   f.angle_rad =
-      p.required_number("angle_deg", "the transmission axis, degrees from the image's horizontal") * kDegree;
+      p.required_angle("angle_deg", "the transmission axis, degrees from the image's horizontal") * kDegree;
   f.transmittance = transmittance(p, false);
   f.extinction_ratio = extinction_ratio(p);
 }
@@ -538,13 +563,13 @@ void parse_camera_polarizer(const Params& p, CameraFilter& f) {
 void parse_camera_retarder(const Params& p, CameraFilter& f) {
   f.type = MaterialType::kRetarder;
   f.angle_rad =
-      p.required_number("angle_deg", "the fast axis, degrees from the image's horizontal") * kDegree;
+      p.required_angle("angle_deg", "the fast axis, degrees from the image's horizontal") * kDegree;
   retardance(p, &f.retardance_rad, &f.retardance_wavelength);
 }
 
 void parse_camera_rotator(const Params& p, CameraFilter& f) {
   f.type = MaterialType::kRotator;
-  f.rotation_rad = p.required_number("angle_deg", "the rotation in degrees") * kDegree;
+  f.rotation_rad = p.required_angle("angle_deg", "the rotation in degrees") * kDegree;
 }
 
 void parse_camera_filter(const Params& p, CameraFilter& f) {
@@ -612,7 +637,7 @@ void parse_stokes_material(const json& ext, const JsonContext& ctx, Material& ma
     if (type == t.name) entry = &t;
   if (!entry)
     ctx.fail(prefix + ".type",
-             "unknown material type '" + type + "' (known: " + join(stokes_material_type_names()) + ")");
+             "unknown material type '" + printable_token(type) + "' (known: " + join(stokes_material_type_names()) + ")");
   check_keys(ext, ctx, prefix, type, entry->keys);
   Material m;
   m.name = material.name;
@@ -632,7 +657,7 @@ std::vector<CameraFilter> parse_stokes_camera(const json& ext, const JsonContext
   const std::string prefix = "STOKES_camera";
   if (!ext.is_object()) ctx.fail(prefix, std::string("expected a JSON object, got ") + ext.type_name());
   for (auto it = ext.begin(); it != ext.end(); ++it)
-    if (it.key() != "filters") ctx.fail(prefix + "." + it.key(), "unknown parameter (known: filters)");
+    if (it.key() != "filters") ctx.fail(prefix + "." + printable_token(it.key()), "unknown parameter (known: filters)");
   std::vector<CameraFilter> filters;
   if (!ext.contains("filters")) return filters;
   const json& list = ext["filters"];
@@ -653,7 +678,7 @@ std::vector<CameraFilter> parse_stokes_camera(const json& ext, const JsonContext
     const FilterEntry* entry = nullptr;
     for (const auto& t : filter_table())
       if (type == t.name) entry = &t;
-    if (!entry) ctx.fail(at + ".type", "unknown filter type '" + type + "' (known: " + join(names) + ")");
+    if (!entry) ctx.fail(at + ".type", "unknown filter type '" + printable_token(type) + "' (known: " + join(names) + ")");
     check_keys(el, ctx, at, type, entry->keys);
     CameraFilter f;
     entry->parse(Params(el, ctx, at), f);
@@ -667,11 +692,16 @@ Spectrum parse_stokes_environment(const json& ext, const JsonContext& ctx) {
   if (!ext.is_object()) ctx.fail(prefix, std::string("expected a JSON object, got ") + ext.type_name());
   for (auto it = ext.begin(); it != ext.end(); ++it)
     if (it.key() != "spectrum" && it.key() != "radiance")
-      ctx.fail(prefix + "." + it.key(), "unknown parameter (known: spectrum, radiance)");
+      ctx.fail(prefix + "." + printable_token(it.key()), "unknown parameter (known: spectrum, radiance)");
   Params p(ext, ctx, prefix);
   Spectrum s = p.spectrum("spectrum", SpectrumRole::kEmission);
   double radiance = p.number("radiance", 1.0);
   if (radiance < 0.0) p.fail("radiance", "must not be negative, got " + fmt(radiance));
+  if (radiance > kMaxSpectralValue)
+    p.fail("radiance", "must be at most " + fmt(kMaxSpectralValue) + ", got " + fmt(radiance));
+  if (s.max_value() * radiance > kMaxSpectralValue)
+    p.fail("radiance", "radiance x spectrum reaches " + fmt(s.max_value() * radiance) + ", more than " +
+                           fmt(kMaxSpectralValue));
   return s.scaled(radiance);
 }
 

@@ -29,6 +29,16 @@ struct JsonContext {
   void warn(const std::string& field, const std::string& what) const;
 };
 
+// Numeric limits of scene input (docs/scene-format.md, "Limits and hostile input").
+// Every number must be finite in single precision; spectral values (emission, eta, k, any
+// tabulated or file spectrum) and radiances times spectra at most kMaxSpectralValue, so that
+// sums of many thousand samples of float32 stay finite; angles at most kMaxAngleDeg in
+// magnitude (beyond that a float32 angle has no meaningful fraction of a turn left).
+constexpr double kMaxFloat = 3.4028234663852886e38;
+constexpr double kMaxSpectralValue = 1e30;
+constexpr double kMaxAngleDeg = 1e6;
+constexpr double kMaxWavelengthNm = 1e6;
+
 // What a spectrum value stands for; decides the allowed range and how {"rgb": ...} uplifts.
 enum class SpectrumRole {
   kReflectance,    // values in [0, 1]; rgb -> rgb_reflectance_spectrum

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/input_file.h"
 #include "common/paths.h"
 
 namespace stokes::detail {
@@ -72,28 +73,27 @@ int CsvTable::find_column(const std::vector<std::string>& names) const {
 }
 
 double CsvTable::number(const CsvRow& row, int column) const {
-  if (column < 0 || static_cast<size_t>(column) >= row.fields.size()) {
-    std::string name = static_cast<size_t>(column) < header.size() && column >= 0
-                           ? " ('" + header[column] + "')"
-                           : std::string();
-    throw InputError(where(row) + "expected at least " + std::to_string(column + 1) +
-                     " fields for column " + std::to_string(column) + name + ", found " +
-                     std::to_string(row.fields.size()));
-  }
+  // Messages give the line and the column, never the file's text (docs/scene-format.md,
+  // "Limits and hostile input": a scene may point at any readable file).
+  const std::string name = quote_text && column >= 0 && static_cast<size_t>(column) < header.size()
+                               ? " ('" + printable_token(header[static_cast<size_t>(column)]) + "')"
+                               : std::string();
+  if (column < 0 || static_cast<size_t>(column) >= row.fields.size())
+    throw InputError(where(row) + "expected at least " + std::to_string(column + 1) + " fields for field " +
+                     std::to_string(column + 1) + name + ", found " + std::to_string(row.fields.size()));
   double v = 0;
-  if (!parse_double(row.fields[column], v)) {
-    std::string name = static_cast<size_t>(column) < header.size()
-                           ? " ('" + header[column] + "')"
-                           : std::string();
+  if (!parse_double(row.fields[static_cast<size_t>(column)], v))
     throw InputError(where(row) + "field " + std::to_string(column + 1) + name +
-                     " is not a finite number: '" + row.fields[column] + "'");
-  }
+                     " is not a finite number" +
+                     (quote_text ? ": '" + printable_token(row.fields[static_cast<size_t>(column)]) + "'"
+                                 : std::string(" (expected a decimal number)")));
   return v;
 }
 
-CsvTable read_csv_table(const std::filesystem::path& path) {
+CsvTable read_csv_table(const std::filesystem::path& path, bool quote_text) {
   CsvTable table;
   table.path = path;
+  table.quote_text = quote_text;
   const std::string text = read_text_file(path);
   size_t pos = 0;
   int line_no = 0;

@@ -19,6 +19,7 @@ struct CsvTable {
   std::filesystem::path path;
   std::vector<std::string> header;  // empty when the file has no header row
   std::vector<CsvRow> rows;
+  bool quote_text = true;  // messages may quote a bad field (false: line and field number only)
 
   // "<path>:<line>: " for messages about one row.
   std::string where(const CsvRow& row) const;
@@ -30,7 +31,8 @@ struct CsvTable {
 
 // Reads and splits a table; throws InputError when the file cannot be read or holds no
 // data rows. Fields are checked when they are read (CsvTable::number).
-CsvTable read_csv_table(const std::filesystem::path& path);
+// `quote_text`: see CsvTable::quote_text. The file must be a regular file of at most 64 MiB.
+CsvTable read_csv_table(const std::filesystem::path& path, bool quote_text = true);
 
 // Parses a whole string as a finite double (surrounding blanks allowed); false otherwise.
 bool parse_double(const std::string& text, double& out);

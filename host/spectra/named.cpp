@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/input_file.h"
 #include "common/paths.h"
 #include "spectra/colour.h"
 #include "spectra/csv.h"
@@ -160,7 +161,7 @@ ComplexIor named_metal(const std::string& name) {
   bool known = false;
   for (const std::string& m : kMetals) known = known || m == name;
   if (!known)
-    throw InputError("unknown metal '" + name + "'; known metals: " + join(kMetals));
+    throw InputError("unknown metal '" + printable_token(name) + "'; known metals: " + join(kMetals));
   static LazyCache<ComplexIor> cache;
   return cache.get(name, [&] { return load_metal(name); });
 }
@@ -180,7 +181,7 @@ Sellmeier named_glass(const std::string& name) {
   const GlassTable& table = glasses();
   auto it = table.glasses.find(name);
   if (it == table.glasses.end())
-    throw InputError("unknown glass '" + name + "'; known glasses: " + join(table.names));
+    throw InputError("unknown glass '" + printable_token(name) + "'; known glasses: " + join(table.names));
   return it->second;
 }
 
@@ -208,7 +209,7 @@ Spectrum named_spectrum(const std::string& name) {
   }
   for (const std::string& l : named_uv_light_names())
     if (name == l) return named_uv_light(l);
-  throw InputError("unknown spectrum name '" + name +
+  throw InputError("unknown spectrum name '" + printable_token(name) +
                    "'; known names: " + join(named_spectrum_names()));
 }
 

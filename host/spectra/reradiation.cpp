@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/input_file.h"
 #include "common/paths.h"
 #include "spectra/csv.h"
 
@@ -211,8 +212,9 @@ void check_energy(ReradiationMatrix& m, const std::string& source, double tolera
 
 // ---- files ------------------------------------------------------------------------------
 
-ReradiationMatrix load_donaldson_csv(const std::filesystem::path& path, double tolerance) {
-  const detail::CsvTable table = detail::read_csv_table(path);
+ReradiationMatrix load_donaldson_csv(const std::filesystem::path& path, double tolerance,
+                                     QuoteFileText quote) {
+  const detail::CsvTable table = detail::read_csv_table(path, quote == QuoteFileText::kYes);
   // The header row starts with a non-number but holds numbers, so the reader returns it
   // as the first data row.
   const detail::CsvRow& head = table.rows.front();
@@ -237,8 +239,8 @@ ReradiationMatrix load_donaldson_csv(const std::filesystem::path& path, double t
   return m;
 }
 
-ReradiationMatrix load_bfc(const std::filesystem::path& path, double tolerance) {
-  const detail::CsvTable table = detail::read_csv_table(path);
+ReradiationMatrix load_bfc(const std::filesystem::path& path, double tolerance, QuoteFileText quote) {
+  const detail::CsvTable table = detail::read_csv_table(path, quote == QuoteFileText::kYes);
   const std::string file = path.string();
   ReradiationMatrix m;
   bool have_dims = false, have_header = false, have_eod = false;
@@ -277,6 +279,10 @@ ReradiationMatrix load_bfc(const std::filesystem::path& path, double tolerance) 
   if (!have_header || m.emission_nm.empty())
     throw InputError(file + ": not a BFC-450 matrix file (no grid line, 'r:c:' header or rows)");
   if (!have_eod) throw InputError(file + ": missing the closing 'EOD' line (truncated file?)");
+  if (m.excitation_nm.size() < 2)
+    throw InputError(file + ": the 'r:c:' header line needs at least 2 excitation wavelengths");
+  if (!(dims[2] > 0.0) || !(std::fabs(dims[1] - dims[0]) / dims[2] < 1e6) || !(std::fabs(dims[3]) < 1e6))
+    throw InputError(file + ": the grid line needs an emission step > 0 and fewer than 10^6 wavelengths");
   // The grid line must describe the table.
   const size_t n_em = static_cast<size_t>(std::lround((dims[1] - dims[0]) / dims[2])) + 1;
   if (m.excitation_nm.size() != static_cast<size_t>(std::lround(dims[3])) ||
@@ -291,9 +297,14 @@ ReradiationMatrix load_bfc(const std::filesystem::path& path, double tolerance) 
   return m;
 }
 
-ReradiationMatrix load_reradiation_file(const std::filesystem::path& path, double tolerance) {
-  if (lower(path.extension().string()) == ".bfc") return load_bfc(path, tolerance);
-  return load_donaldson_csv(path, tolerance);
+ReradiationMatrix load_reradiation_file(const std::filesystem::path& path, double tolerance,
+                                        QuoteFileText quote) {
+  try {
+    if (lower(path.extension().string()) == ".bfc") return load_bfc(path, tolerance, quote);
+    return load_donaldson_csv(path, tolerance, quote);
+  } catch (const std::bad_alloc&) {
+    throw InputError(path.string() + ": out of host memory reading the matrix");
+  }
 }
 
 // ---- named data -------------------------------------------------------------------------
@@ -309,7 +320,7 @@ ReradiationMatrix named_reradiation(const std::string& name) {
   static std::map<std::string, ReradiationMatrix> cache;
   const std::vector<std::string> names = named_reradiation_names();
   if (std::find(names.begin(), names.end(), name) == names.end())
-    throw InputError("unknown fluorescent material '" + name + "'; known names: " + join(names));
+    throw InputError("unknown fluorescent material '" + printable_token(name) + "'; known names: " + join(names));
   std::lock_guard<std::mutex> lock(mutex);
   auto it = cache.find(name);
   if (it == cache.end()) {
@@ -381,7 +392,7 @@ Spectrum named_uv_light(const std::string& name) {
   if (name == "blacklight") file = "blacklight_BLB_Eiko_F36T8_measured.csv";
   else if (name == "uv-led-365") file = "uv_led_365nm_LedEngin_LZ1_measured.csv";
   else
-    throw InputError("unknown UV light spectrum '" + name + "'; known names: " +
+    throw InputError("unknown UV light spectrum '" + printable_token(name) + "'; known names: " +
                      join(named_uv_light_names()));
   static std::mutex mutex;
   static std::map<std::string, Spectrum> cache;

@@ -90,18 +90,22 @@ void check_energy(ReradiationMatrix& m, const std::string& source,
 // The CSV form of data/fluorescence/bispectral_BFC450/*_donaldson.csv: '#' comments, a
 // header row "em_nm\ex_nm,<excitation wavelengths...>", then one row per emission
 // wavelength. Runs check_energy. Throws InputError naming the file (and line).
+// `quote`: whether messages may quote a malformed field (spectrum.h, QuoteFileText).
 ReradiationMatrix load_donaldson_csv(const std::filesystem::path& path,
-                                     double tolerance = kReradiationEnergyTolerance);
+                                     double tolerance = kReradiationEnergyTolerance,
+                                     QuoteFileText quote = QuoteFileText::kYes);
 // The raw Labsphere BFC-450 "Matrix File" (.BFC): "VEC_01 <n>", "BFC-450 Matrix File",
 // ';' comment lines (file name, sample, operator, ..., date, time), a line
 // "<em_lo> <em_hi> <em_step> <n_ex> <ex_lo> <ex_step>", a line "r:c: <ex wavelengths>",
 // one tab-separated row "<em> <values...>" per emission wavelength, then "EOD".
 // Runs check_energy.
 ReradiationMatrix load_bfc(const std::filesystem::path& path,
-                           double tolerance = kReradiationEnergyTolerance);
+                           double tolerance = kReradiationEnergyTolerance,
+                           QuoteFileText quote = QuoteFileText::kYes);
 // Either of the above, chosen by extension (".bfc", any case, is the raw form).
 ReradiationMatrix load_reradiation_file(const std::filesystem::path& path,
-                                        double tolerance = kReradiationEnergyTolerance);
+                                        double tolerance = kReradiationEnergyTolerance,
+                                        QuoteFileText quote = QuoteFileText::kYes);
 
 // The shipped measured materials: "bfc450:<STEM>" for the stems of
 // data/fluorescence/bispectral_BFC450/<STEM>_donaldson.csv (CIBA12, CIPLAW10, HERPICER,

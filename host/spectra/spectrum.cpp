@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <sstream>
 
 #include "common/error.h"
@@ -108,11 +109,12 @@ double Spectrum::integral(double lo, double hi) const {
 
 // ---- files ------------------------------------------------------------------------------
 
-Spectrum load_spectrum_csv(const std::filesystem::path& path, int column) {
+namespace {
+Spectrum load_spectrum_csv_unguarded(const std::filesystem::path& path, int column, QuoteFileText quote) {
   if (column < 1)
     throw InputError(path.string() + ": spectrum value column must be >= 1, got " +
                      std::to_string(column));
-  detail::CsvTable table = detail::read_csv_table(path);
+  detail::CsvTable table = detail::read_csv_table(path, quote == QuoteFileText::kYes);
   std::vector<double> wl, v;
   wl.reserve(table.rows.size());
   v.reserve(table.rows.size());
@@ -129,6 +131,15 @@ Spectrum load_spectrum_csv(const std::filesystem::path& path, int column) {
     throw InputError(path.string() + ": a spectrum needs at least 2 data rows, found " +
                      std::to_string(wl.size()));
   return Spectrum::tabulated(std::move(wl), std::move(v));
+}
+}  // namespace
+
+Spectrum load_spectrum_csv(const std::filesystem::path& path, int column, QuoteFileText quote) {
+  try {
+    return load_spectrum_csv_unguarded(path, column, quote);
+  } catch (const std::bad_alloc&) {
+    throw InputError(path.string() + ": out of host memory reading the spectrum");
+  }
 }
 
 // ---- Planck -----------------------------------------------------------------------------

@@ -55,7 +55,13 @@ Spectrum Spectrum::sampled(double lo, double hi, double step, F f) {
 // A spectrum CSV: '#' comment lines, an optional header row, then rows of
 // "wavelength_nm,value[,more columns]". `column` picks the value column (1 = first after
 // the wavelength). Throws InputError naming the file and the line on malformed data.
-Spectrum load_spectrum_csv(const std::filesystem::path& path, int column = 1);
+// Whether the messages about a malformed file may quote the offending field (kYes: a file
+// the user named directly) or give only its line and field number (kNo: a file a scene file
+// names, which may be any readable file; docs/scene-format.md, "Limits and hostile input").
+// The file must be a regular file of at most 64 MiB (common/input_file.h) either way.
+enum class QuoteFileText { kYes, kNo };
+Spectrum load_spectrum_csv(const std::filesystem::path& path, int column = 1,
+                           QuoteFileText quote = QuoteFileText::kYes);
 
 // ---- Planck -----------------------------------------------------------------------------
 // Blackbody spectral radiance in W·m⁻²·sr⁻¹·nm⁻¹ at wavelength λ (nm), temperature T (K).
