@@ -25,6 +25,7 @@
 #include "scene/gltf_loader.h"
 #include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
+#include "support/run_command.h"
 
 namespace {
 
@@ -280,6 +281,18 @@ TEST(HostileNodes, InstanceExplosionIsCountedBeforeExpanding) {
   expect_contains(input_error([&] { load_gltf(q, o); }), {"four_instances.gltf", "4 triangles"});
 }
 
+TEST(HostileNodes, MaxTrianglesOnTheCommandLine) {
+  json doc = triangle_scene();
+  doc["nodes"] = json::array({json{{"children", {1, 1}}}, json{{"children", {2, 2}}}, json{{"mesh", 0}}});
+  const std::string scene = write_scene("four_instances_cli.gltf", doc).string();
+  const std::string cli = "'" + test::stokes_cli() + "' info '" + scene + "'";
+  EXPECT_EQ(test::run_command(cli + " --max-triangles 4").status, 0);
+  const test::CommandResult r = test::run_command(cli + " --max-triangles 3");
+  EXPECT_EQ(r.status, 1) << r.output;
+  expect_contains(r.output, {"four_instances_cli.gltf", "4 triangles", "limit of 3"});
+  EXPECT_EQ(test::run_command(cli + " --max-triangles 0").status, 2);
+}
+
 // ---- 5: cameras ------------------------------------------------------------------------------------
 TEST(HostileCamera, SingularTransformsAndBadParametersAreRefused) {
   auto with_camera = [](const json& node_fields, const json& perspective) {
@@ -409,7 +422,7 @@ TEST(HostileFiles, BufferAndImageUrisAreChecked) {
 
 // ---- 8: images ---------------------------------------------------------------------------------------
 TEST(HostileImages, DimensionsAreCheckedBeforeDecodingAndErrorsNameTheImage) {
-  fs::copy_file(kHostile / "huge_12000.png", temp_dir() / "huge_12000.png", fs::copy_options::overwrite_existing);
+  fs::copy_file(kHostile / "huge_12000_png.bin", temp_dir() / "huge_12000.png", fs::copy_options::overwrite_existing);
   json doc = triangle_scene();
   doc["materials"][0] = json::parse(R"({"name": "tex", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}})");
   doc["textures"] = json::parse(R"([{"source": 0}])");

@@ -10,10 +10,12 @@
 namespace stokes::cli {
 
 int cmd_info(const std::vector<std::string>& argv) {
-  Args args(argv, {"--camera"}, {});
-  if (args.positional().size() != 1) throw UsageError("usage: stokes info SCENE [--camera NAME]");
+  Args args(argv, {"--camera", "--max-triangles"}, {});
+  if (args.positional().size() != 1)
+    throw UsageError("usage: stokes info SCENE [--camera NAME] [--max-triangles N]");
   LoadOptions lo;
   lo.camera_name = args.string_or("--camera", "");
+  lo.max_triangles = uint64_t(args.integer_or("--max-triangles", long(LoadOptions::kDefaultMaxTriangles), 1, 1000000000L));
   const Scene scene = load_gltf(args.positional()[0], lo);
   for (const auto& w : scene.warnings) std::fprintf(stderr, "stokes: warning: %s\n", w.c_str());
   std::printf("scene %s\n", scene.source.c_str());

@@ -55,19 +55,20 @@ const char* kRenderUsage =
     "usage: stokes render SCENE [-o OUT.exr] [--spp N] [--res WxH] [--max-depth D] [--seed S]\n"
     "                    [--device D] [--wavelengths 4|8|16] [--bands START:END:STEP]\n"
     "                    [--exposure EV] [--camera NAME] [--polarization on|off]\n"
-    "                    [--fluorescence on|off]\n"
+    "                    [--fluorescence on|off] [--max-triangles N]\n"
     "                    [--filter SPEC]... [--stokes] [--polvis] [--quiet]\n"
     "  --stokes            write S0..S3 for every band (and S1.R .. S3.B) to the EXR\n"
     "  --polvis            also write OUT.dop.png, OUT.aolp.png, OUT.circular.png (implies --stokes)\n"
     "  --polarization off  the non-polarising renderer (unpolarised Fresnel, polarisers as 50 % grey)\n"
     "  --fluorescence off  fluorescent materials reflect their elastic part only (the matrix diagonal)\n"
     "  --filter SPEC       camera filter, repeatable, replaces the scene camera's:\n"
-    "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n";
+    "                      polarizer:ANGLE, nd:T, retarder:DEG:ANGLE, rotator:DEG, none\n"
+    "  --max-triangles N   refuse scenes with more than N triangles after instancing (default 50000000)\n";
 
 int cmd_render(const std::vector<std::string>& argv) {
   Args args(argv,
             {"-o", "--spp", "--res", "--max-depth", "--seed", "--device", "--wavelengths", "--bands", "--exposure",
-             "--camera", "--local-size", "--polarization", "--fluorescence", "--filter"},
+             "--camera", "--local-size", "--polarization", "--fluorescence", "--filter", "--max-triangles"},
             {"--quiet", "--help", "--stokes", "--polvis"}, {"--filter"});
   if (args.flag("--help")) {
     std::fputs(kRenderUsage, stdout);
@@ -108,6 +109,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   LoadOptions lo;
   lo.camera_name = args.string_or("--camera", "");
   lo.default_aspect = (float)rs.width / rs.height;
+  lo.max_triangles = uint64_t(args.integer_or("--max-triangles", long(LoadOptions::kDefaultMaxTriangles), 1, 1000000000L));
   Scene scene = load_gltf(scene_path, lo);
   apply_filter_specs(filter_specs, scene.camera);
   for (const auto& w : scene.warnings) std::fprintf(stderr, "stokes: warning: %s\n", w.c_str());

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Writes the binary reproducers of tests/hostile_scene_test.cpp (committed; rerun to refresh).
 
-huge_12000.png: a valid 1-bit greyscale PNG of 12000 x 12000 pixels (about 18 KB) that an
-8-bit decoder expands to 144 MB; the loader must refuse it from its header.
+huge_12000_png.bin: a valid 1-bit greyscale PNG of 12000 x 12000 pixels (about 18 KB) that an
+8-bit decoder expands to 144 MB; the loader must refuse it from its header. (Not named .png: the
+repository ignores *.png; the test copies it to huge_12000.png.)
 """
 import struct
 import zlib
@@ -20,5 +21,5 @@ def png(width, height, bit_depth, colour_type, row_bytes):
             chunk(b"IEND", b""))
 
 
-with open("huge_12000.png", "wb") as f:
+with open("huge_12000_png.bin", "wb") as f:
     f.write(png(12000, 12000, 1, 0, 1500))
