@@ -228,6 +228,11 @@ TEST(HostileNumbers, RadiancesAndTransformsBeyondTheBoundsAreRefused) {
   doc["nodes"][0]["scale"] = {1e30, 1e30, 1e30};  // each finite, the vertices beyond float32
   expect_refused("scale_1e30.gltf", doc, {"node 'tri' (index 0)"});
 
+  doc = with_stokes_material(triangle_scene(), {{"type", "dielectric"}, {"ior", 1e37}});
+  expect_refused("ior_1e37.gltf", doc, {"STOKES_material.ior"});
+  doc = with_stokes_material(triangle_scene(), {{"type", "conductor"}, {"eta", 1e20}, {"k", 1}});
+  expect_refused("eta_1e20.gltf", doc, {"STOKES_material.eta"});
+
   doc = with_stokes_material(triangle_scene(), {{"type", "rotator"}, {"angle_deg", 1e300}});
   expect_refused("rotator_1e300.gltf", doc, {"STOKES_material.angle_deg"});
 }
@@ -487,9 +492,11 @@ TEST(HostileMessages, OnlyInputErrorsForGarbage) {
       "", "[]", "null", "{\"asset\": 5}", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": 3}",
       "{\"asset\": {\"version\": \"2.0\"}, \"materials\": [{\"extensions\": {\"STOKES_material\": []}}]}",
       "{\"asset\": {\"version\": \"2.0\"}, \"extensions\": {\"STOKES_environment\": {\"spectrum\": {\"file\": 3}}}}",
+      // nested 200000 deep in extras (tinygltf converts extras recursively)
+      "{\"asset\": {\"version\": \"2.0\"}, \"extras\": " + std::string(200000, '[') + std::string(200000, ']') + "}",
       std::string("glTF\x02\0\0\0\x0c\0\0\0", 12)};
   for (size_t i = 0; i < garbage.size(); ++i) {
-    SCOPED_TRACE(garbage[i]);
+    SCOPED_TRACE(garbage[i].substr(0, 80));
     const std::string name = "garbage_" + std::to_string(i) + (i + 1 == garbage.size() ? ".glb" : ".gltf");
     expect_contains(input_error([&] { load_gltf(write_file(name, garbage[i])); }), {name});
   }

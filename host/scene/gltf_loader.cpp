@@ -43,6 +43,8 @@ constexpr uint64_t kMaxImagePixels = uint64_t(1) << 26;  // 8192 x 8192
 constexpr double kMaxCoordinate = 1e18;             // world-space positions (products stay in float32)
 constexpr uint64_t kMinMaxNodeInstances = uint64_t(1) << 24;  // node instances: max(this, max_triangles)
 constexpr double kMinYfov = 1e-4, kMinAspect = 1e-4, kMaxAspect = 1e4;
+constexpr int kMaxJsonDepth = 64;                        // JSON nesting
+constexpr uint64_t kMaxTotalImagePixels = uint64_t(1) << 28;  // all images of a file together
 
 uint64_t saturating_add(uint64_t a, uint64_t b) {
   return a > std::numeric_limits<uint64_t>::max() - b ? std::numeric_limits<uint64_t>::max() : a + b;
@@ -264,13 +266,22 @@ class Loader {
            byte_limit_text(kMaxTextFileBytes) + " for a .gltf file (use .glb with binary buffers)");
     size_t json_begin = 0, json_size = bytes.size();
     if (glb) check_glb(bytes, &json_begin, &json_size);
+    // Nesting deeper than kMaxJsonDepth is refused while parsing: tinygltf converts extras
+    // and extensions recursively.
+    struct TooDeep {};
     try {
       doc_ = json::parse(bytes.begin() + std::ptrdiff_t(json_begin),
-                         bytes.begin() + std::ptrdiff_t(json_begin + json_size));
+                         bytes.begin() + std::ptrdiff_t(json_begin + json_size),
+                         [](int depth, json::parse_event_t, json&) {
+                           if (depth > kMaxJsonDepth) throw TooDeep{};
+                           return true;
+                         });
     } catch (const json::parse_error& e) {
       // The byte offset only: the text may be anything (docs/scene-format.md).
-      fail(std::string(glb ? "the JSON chunk is" : "the file is") + " not valid JSON (syntax error at byte " +
-           std::to_string(e.byte) + ")");
+      fail(std::string(glb ? "cannot read binary glTF (.glb): the JSON chunk is" : "cannot read glTF: the file is") +
+           " not valid JSON (syntax error at byte " + std::to_string(e.byte) + ")");
+    } catch (const TooDeep&) {
+      fail("JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     }
     prescan();
 
@@ -804,6 +815,12 @@ class Loader {
       if (err) *err += l->image_error_ + "\n";
       return false;
     }
+    l->image_pixels_ += uint64_t(w) * uint64_t(h);
+    if (l->image_pixels_ > kMaxTotalImagePixels) {
+      l->image_error_ = l->image_label(index) + ": the file's images together have more than " +
+                        std::to_string(kMaxTotalImagePixels) + " pixels (4 x 8192 x 8192)";
+      return false;
+    }
     try {
       if (tg::LoadImageData(image, index, err, warn, req_w, req_h, bytes, size, nullptr)) return true;
     } catch (const std::bad_alloc&) {
@@ -909,6 +926,7 @@ class Loader {
 
     if (transmission > 0.0) {
       if (ior <= 0.0) ctx.fail("extensions.KHR_materials_ior.ior", "must be > 0 for a transmissive material");
+      if (ior > kMaxIor) ctx.fail("extensions.KHR_materials_ior.ior", "must be at most 1e+06");
       m.type = MaterialType::kDielectric;
       m.ior_model = IorModel::kConstant;
       m.ior = ior;
@@ -1635,6 +1653,7 @@ class Loader {
   };
   std::map<std::string, AllowedFile> allowed_files_;  // what fs_read may read (check_uri)
   std::string image_error_;                            // set by load_image
+  uint64_t image_pixels_ = 0;                          // pixels of the images decoded so far
   fs::path base_dir_;
   LoadOptions options_;
   tg::Model model_;

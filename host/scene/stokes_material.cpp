@@ -105,9 +105,12 @@ void check_range(const Spectrum& s, SpectrumRole role, const JsonContext& ctx, c
         break;
       case SpectrumRole::kEta:
         if (v[i] <= 0.0) ctx.fail(field, "eta must be > 0, got " + fmt(v[i]) + where);
+        if (v[i] > kMaxIor) ctx.fail(field, "eta must be at most 1e+06, got " + fmt(v[i]) + where);
         break;
-      case SpectrumRole::kEmission:
       case SpectrumRole::kExtinction:
+        if (v[i] > kMaxIor) ctx.fail(field, "k must be at most 1e+06, got " + fmt(v[i]) + where);
+        [[fallthrough]];
+      case SpectrumRole::kEmission:
         if (v[i] < 0.0) ctx.fail(field, "must not be negative, got " + fmt(v[i]) + where);
         break;
     }
@@ -303,6 +306,7 @@ void parse_dielectric(const Params& p, Material& m) {
     m.ior_model = IorModel::kConstant;
     m.ior = p.number("ior", 1.5);
     if (m.ior <= 0.0) p.fail("ior", "must be > 0, got " + fmt(m.ior));
+    if (m.ior > kMaxIor) p.fail("ior", "must be at most 1e+06, got " + fmt(m.ior));
   } else {
     m.ior_model = IorModel::kSellmeier;
     if (p.has("glass")) {
@@ -328,6 +332,7 @@ void parse_dielectric(const Params& p, Material& m) {
         double n = m.sellmeier.ior(lambda);
         if (!std::isfinite(n) || n <= 0.0)
           p.fail("sellmeier", "gives no real, positive index of refraction at " + fmt(lambda) + " nm");
+        if (n > kMaxIor) p.fail("sellmeier", "gives an index of refraction above 1e+06 at " + fmt(lambda) + " nm");
       }
     }
     m.ior = m.sellmeier.ior(kLambdaD);

@@ -38,6 +38,9 @@ constexpr double kMaxFloat = 3.4028234663852886e38;
 constexpr double kMaxSpectralValue = 1e30;
 constexpr double kMaxAngleDeg = 1e6;
 constexpr double kMaxWavelengthNm = 1e6;
+// Indices of refraction (eta, ior, Sellmeier n) and extinction k: at most kMaxIor, so that the
+// Fresnel terms' squares and products stay finite in float32.
+constexpr double kMaxIor = 1e6;
 
 // What a spectrum value stands for; decides the allowed range and how {"rgb": ...} uplifts.
 enum class SpectrumRole {
