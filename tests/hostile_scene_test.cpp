@@ -402,6 +402,19 @@ TEST(HostileFiles, SpectrumFilesMustBeRegularAndSmall) {
   expect_contains(input_error([&] { load_reradiation_file(fifo); }), {"fifo.csv", "not a regular file"});
 }
 
+TEST(HostileFiles, SceneFileMustBeRegularAndSmall) {
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_contains(input_error([&] { load_gltf("/dev/zero"); }), {"/dev/zero", "not a regular file"});
+  const fs::path fifo = temp_dir() / "scene_fifo.gltf";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  expect_contains(input_error([&] { load_gltf(fifo); }), {"scene_fifo.gltf", "not a regular file"});
+  const fs::path big = temp_dir() / "big.gltf";
+  std::ofstream(big) << "{";
+  fs::resize_file(big, (64u << 20) + 1);  // sparse
+  expect_contains(input_error([&] { load_gltf(big); }), {"big.gltf", "67108865 bytes", "64 MiB"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
+}
+
 TEST(HostileFiles, BufferAndImageUrisAreChecked) {
   fs::create_directories(temp_dir() / "bufdir");
   json doc = triangle_scene();

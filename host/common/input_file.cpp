@@ -86,6 +86,20 @@ std::string read_input_file(const std::filesystem::path& path, uint64_t max_byte
   return out;
 }
 
+std::string read_input_file_prefix(const std::filesystem::path& path, size_t n) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return "";
+  struct stat st;
+  std::string out;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+    out.resize(n);
+    const ssize_t got = ::read(fd, &out[0], n);
+    out.resize(got > 0 ? size_t(got) : 0);
+  }
+  ::close(fd);
+  return out;
+}
+
 bool read_input_file(const std::filesystem::path& path, uint64_t max_bytes, std::vector<unsigned char>* out,
                      std::string* problem) {
   std::string p = read_into(path, max_bytes, *out);

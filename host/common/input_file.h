@@ -26,6 +26,9 @@ std::string input_file_problem(const std::filesystem::path& path, uint64_t max_b
 
 // The whole file. Throws InputError "<path>: <problem>" (problem as above, or a read error).
 std::string read_input_file(const std::filesystem::path& path, uint64_t max_bytes);
+// The first `n` bytes (fewer if the file is shorter) of a regular file, with the same checks
+// but no size limit; "" when it cannot be read.
+std::string read_input_file_prefix(const std::filesystem::path& path, size_t n);
 // The same into a byte vector; returns false with *problem set (no path in it) instead of throwing.
 bool read_input_file(const std::filesystem::path& path, uint64_t max_bytes,
                      std::vector<unsigned char>* out, std::string* problem);

@@ -259,6 +259,10 @@ class Loader {
   // ignores wrongly typed values. tinygltf then reads buffers and images only through
   // fs_read(), which serves exactly the files the pre-scan checked.
   void read_model() {
+    // A .gltf (text) file is refused by its size before it is read.
+    if (input_file_problem(path_, kMaxTextFileBytes).find("more than the limit") != std::string::npos &&
+        read_input_file_prefix(path_, 4) != "glTF")
+      fail(input_file_problem(path_, kMaxTextFileBytes) + " for a .gltf file (use .glb with binary buffers)");
     const std::string bytes = read_input_file(path_, kMaxBinaryFileBytes);
     const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
     if (!glb && bytes.size() > kMaxTextFileBytes)
