@@ -322,6 +322,8 @@ TEST(HostileRender, ANonFiniteContributionNeverReachesTheFilm) {
     const FilmCounters c = r.film_counters();
     EXPECT_GT(c.nonfinite_samples, 0u) << radiance;
     EXPECT_EQ(c.nonfinite_samples, f.counters.nonfinite_samples);
+    EXPECT_EQ(f.counters.summary(), std::to_string(c.nonfinite_samples) + " samples with a NaN or infinite value dropped")
+        << radiance;
     // every sample either reached the film or was counted
     uint64_t kept = 0;
     for (uint32_t n : r.sample_counts()) kept += n;
@@ -334,20 +336,29 @@ TEST(HostileRender, ANonFiniteContributionNeverReachesTheFilm) {
   }
 }
 
-TEST(HostileRender, TheCommandLineReportsDroppedSamples) {
+// From the command line a radiance that would overflow the film's sums is refused by
+// the loader, naming the field; an ordinary render records its count of dropped samples
+// (zero) in the EXR header and warns of nothing. (The non-zero count, its warning text and
+// the header value are checked above on a scene built in memory, past the loader.)
+TEST(HostileRender, TheCommandLineRefusesOverflowAndRecordsTheCount) {
   const fs::path out = fs::temp_directory_path() / ("stokes_hostile_cli_" + std::to_string(::getpid()) + ".exr");
-  const CommandResult r = run_command(stokes_cli() + " render " + STOKES_TEST_DATA_DIR +
-                                      "/hostile_render/overflowing_emitter.gltf --res 16x16 --spp 2 --quiet -o " +
-                                      out.string());
-  ASSERT_EQ(r.status, 0) << r.output;
-  const int dropped = exr_int_attribute(out, "stokes:nonFiniteSamples");
-  EXPECT_GT(dropped, 0);
-  EXPECT_NE(r.output.find("stokes: warning: " + std::to_string(dropped) + " samples with a NaN or infinite value dropped"),
-            std::string::npos)
-      << r.output;
-  fs::remove(out);
   fs::path png = out;
-  fs::remove(png.replace_extension(".png"));
+  png.replace_extension(".png");
+  const CommandResult bad = run_command(stokes_cli() + " render " + STOKES_TEST_DATA_DIR +
+                                        "/hostile_render/overflowing_emitter.gltf --res 16x16 --spp 2 --quiet -o " +
+                                        out.string());
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_NE(bad.output.find("STOKES_material.radiance"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(out));
+
+  const CommandResult r = run_command(stokes_cli() + " render " + STOKES_TEST_DATA_DIR +
+                                      "/cli/lit.gltf --res 16x16 --spp 2 --quiet -o " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(exr_int_attribute(out, "stokes:nonFiniteSamples"), 0);
+  EXPECT_EQ(exr_int_attribute(out, "stokes:invalidRays"), 0);
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  fs::remove(out);
+  fs::remove(png);
 }
 
 // Every committed scene, tiny: nothing is dropped and every pixel is finite. Scenes that
