@@ -19,7 +19,9 @@ inline float spectrum_eval(global const float* table, int row, float lambda) {
 inline floatN spectrum_evalN(global const float* table, int row, floatN lambda) {
   if (row < 0) return (floatN)(0.0f);
   const floatN x = clamp(lambda - SPECTRUM_LAMBDA_MIN, 0.0f, (float)(SPECTRUM_SAMPLES - 1));
-  const intN i = min(convert_intN(x), SPECTRUM_SAMPLES - 2);
+  /* (intN)(...): min(intN, int) is valid OpenCL, but Oclgrind 21.10 returns garbage lanes
+   * for the scalar-argument form of integer vector min (docs/testing.md) */
+  const intN i = min(convert_intN(x), (intN)(SPECTRUM_SAMPLES - 2));
   const floatN f = x - convert_floatN(i);
   global const float* r = table + (size_t)row * SPECTRUM_SAMPLES;
   int idx[STOKES_NWL];

@@ -59,9 +59,8 @@ const double kSignificance = test::sidak_level(0.01, kChiSquareTests);
 // ---------------------------------------------------------------- device plumbing
 
 const BuiltProgram& program() {
-  static BuiltProgram p = [] {
-    return build_program(test_device(), test::test_kernel_path("bsdf_sampling_tests.cl"), test::kernel_test_options(kNwl));
-  }();
+  static const BuiltProgram& p = test::kept_to_exit(
+      build_program(test_device(), test::test_kernel_path("bsdf_sampling_tests.cl"), test::kernel_test_options(kNwl)));
   return p;
 }
 
@@ -806,7 +805,7 @@ std::vector<LightRecord> light_samples(const LightScene& s, const DeviceScene& d
 
 const std::vector<LightRecord>& light_run() {
   static const LightScene s = light_scene();
-  static const DeviceScene d = upload(s);
+  static const DeviceScene& d = test::kept_to_exit(upload(s));
   static const std::vector<LightRecord> r = light_samples(s, d, 7000, kLightSamples);
   return r;
 }

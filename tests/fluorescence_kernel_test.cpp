@@ -23,7 +23,8 @@ using namespace test;
 constexpr int kN = 8;  // STOKES_NWL of the test kernels (the default)
 
 const BuiltProgram& program() {
-  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("fluorescence_tests.cl"), kernel_test_options(kN));
+  static const BuiltProgram& p =
+      kept_to_exit(build_program(test_device(), test::test_kernel_path("fluorescence_tests.cl"), kernel_test_options(kN)));
   return p;
 }
 

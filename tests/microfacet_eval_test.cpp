@@ -43,9 +43,8 @@ constexpr int kNwl = 8;
 constexpr int kRec = 3 * kNwl + 1;
 
 const BuiltProgram& program() {
-  static BuiltProgram p = [] {
-    return build_program(test_device(), test_kernel_path("microfacet_eval_tests.cl"), kernel_test_options(kNwl));
-  }();
+  static const BuiltProgram& p =
+      kept_to_exit(build_program(test_device(), test_kernel_path("microfacet_eval_tests.cl"), kernel_test_options(kNwl)));
   return p;
 }
 

@@ -160,7 +160,8 @@ double wrap_pi(double a) {  // into (−π, π]
 // ================================================================ device plumbing
 
 const BuiltProgram& program() {
-  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("mueller_tests.cl"), test::kernel_test_options());
+  static const BuiltProgram& p =
+      test::kept_to_exit(build_program(test_device(), test::test_kernel_path("mueller_tests.cl"), test::kernel_test_options()));
   return p;
 }
 

@@ -39,7 +39,8 @@ const double kSignificance = 1.0 - std::pow(1.0 - 0.01, 1.0 / kChiSquareTests);
 // ---------------------------------------------------------------- device plumbing
 
 const BuiltProgram& program() {
-  static BuiltProgram p = build_program(test_device(), test::test_kernel_path("sampling_tests.cl"), test::kernel_test_options());
+  static const BuiltProgram& p =
+      test::kept_to_exit(build_program(test_device(), test::test_kernel_path("sampling_tests.cl"), test::kernel_test_options()));
   return p;
 }
 

@@ -183,10 +183,12 @@ def regressions():
     d = 1e-38
     out("regressions", g, "centroids_1e-38.gltf", compact(scene(
         [(0, 0, 0), (0, 1, 0), (0, 0, 1), (d, 0, 0), (d, 1, 0), (d, 0, 1)])))
-    # a chain of 8000 nested nodes (recursion depth)
-    n = 8000
+    # a chain of 2000 nested nodes (recursion depth): the recursive visit it regresses
+    # overflowed the stack at about 900 levels under ASan (8000 without); 2000 keeps the
+    # sanitised parse of the replay short (tests/hostile_scene_test.cpp has the deep chains)
+    n = 2000
     nodes = [{"children": [i + 1]} for i in range(n - 1)] + [{"mesh": 0}]
-    out("regressions", g, "nested_8000.gltf", compact(scene(TRI, nodes=nodes)))
+    out("regressions", g, "nested_2000.gltf", compact(scene(TRI, nodes=nodes)))
     # cameras: a node with zero scale, a node with an all-zero matrix
     cam = {"cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.01}}]}
     out("regressions", g, "camera_zero_scale.gltf", compact(scene(

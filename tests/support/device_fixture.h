@@ -12,12 +12,21 @@
 
 namespace stokes::test {
 
+// The test device, and the programs and buffers the tests keep on it (kept_to_exit), live
+// until the process ends and are never released: OpenCL implementations tear themselves
+// down at exit in an order of their own (Oclgrind before the program's static objects,
+// which then crash releasing into it), and the process's end frees them anyway.
+template <class T>
+T& kept_to_exit(T&& value) {
+  return *new T(std::forward<T>(value));
+}
+
 inline ComputeDevice& test_device() {
-  static std::unique_ptr<ComputeDevice> device = [] {
+  static ComputeDevice& device = [] () -> ComputeDevice& {
     const char* spec = std::getenv("STOKES_TEST_DEVICE");
-    return std::make_unique<ComputeDevice>(select_device(spec ? spec : ""));
+    return kept_to_exit(ComputeDevice(select_device(spec ? spec : "")));
   }();
-  return *device;
+  return device;
 }
 
 // Sets every argument of a test kernel, in order.
