@@ -1,7 +1,7 @@
 # Sourced by scripts/fuzz.sh, sanitize.sh and oclgrind.sh: Debian package installation
 # (only what is missing, apt-get update only then), as scripts/dev.sh does it.
 
-# The build dependencies of stokes (the list of scripts/dev.sh).
+# The build dependencies of stokes (scripts/dev.sh installs them).
 stokes_build_packages=(
   build-essential cmake git
   pocl-opencl-icd ocl-icd-opencl-dev opencl-c-headers opencl-clhpp-headers

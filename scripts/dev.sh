@@ -18,26 +18,10 @@ cd "$here"
 build_dir=${STOKES_BUILD_DIR:-build}
 jobs=$(nproc 2>/dev/null || echo 2)
 
-packages=(
-  build-essential cmake git
-  pocl-opencl-icd ocl-icd-opencl-dev opencl-c-headers opencl-clhpp-headers
-  libopenexr-dev openexr libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
-  libgtest-dev libembree-dev
-)
+# shellcheck source=scripts/common.sh
+. scripts/common.sh   # the package list and install_packages, shared with the check scripts
 
-install_missing() {
-  local missing=()
-  for p in "${packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-  done
-  [ ${#missing[@]} -eq 0 ] && return 0
-  echo "installing: ${missing[*]}" >&2
-  local sudo=""
-  [ "$(id -u)" -ne 0 ] && sudo="sudo"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-}
+install_missing() { install_packages "${stokes_build_packages[@]}"; }
 
 # For the peer benchmark: a venv for Mitsuba 3 (pip), and an LLVM newer than Debian 12's
 # default 15 for its llvm variants: libllvm19 (bookworm has it), else the newest libllvmNN

@@ -374,6 +374,26 @@ TEST(OutputIsInput, PreviewOrPolarisationViewIsTheScene) {
   }
 }
 
+// A file the scene names (here its buffer, named like the preview) is an input too.
+TEST(OutputIsInput, AFileTheSceneNamesIsNotOverwritten) {
+  TempDir dir("same-buffer");
+  std::string gltf = read_file(fs::path(STOKES_TEST_DATA_DIR) / "scene" / "external.gltf");
+  const size_t at = gltf.find("external.bin");
+  ASSERT_NE(at, std::string::npos);
+  gltf.replace(at, std::string("external.bin").size(), "r.png");
+  {
+    std::ofstream(dir / "r.gltf") << gltf;
+  }
+  fs::copy_file(fs::path(STOKES_TEST_DATA_DIR) / "scene" / "external.bin", dir / "r.png");
+  const std::string before = read_file(dir / "r.png");
+  const Result r = stokes_run("render " + quote(dir / "r.gltf") + " -o " + quote(dir / "r.exr") +
+                              " --res 8x8 --spp 1 --quiet");
+  EXPECT_EQ(r.status, 2) << r.all();
+  EXPECT_TRUE(contains(r.err, "same file") && contains(r.err, "r.png")) << r.all();
+  EXPECT_EQ(read_file(dir / "r.png"), before) << "the scene's buffer was overwritten\n" << r.all();
+  EXPECT_EQ(entries(dir.path()), "r.gltf, r.png") << r.all();
+}
+
 TEST(OutputIsInput, ReradiationMatrixOverItsInputOrTwoOutputsOneFile) {
   TempDir dir("same-csv");
   const fs::path csv = dir / "m.csv";

@@ -113,6 +113,9 @@ int cmd_render(const std::vector<std::string>& argv) {
   lo.default_aspect = (float)rs.width / rs.height;
   lo.max_triangles = uint64_t(args.integer_or("--max-triangles", long(LoadOptions::kDefaultMaxTriangles), 1, 1000000000L));
   Scene scene = load_gltf(scene_path, lo);
+  // again with the files the scene names (a texture foo.png next to foo.gltf is not the
+  // preview's to overwrite); the outputs were checked writable above
+  check_outputs(scene.input_files, outputs);
   apply_filter_specs(filter_specs, scene.camera);
   for (const auto& w : scene.warnings) std::fprintf(stderr, "stokes: warning: %s\n", w.c_str());
 

@@ -760,6 +760,7 @@ class Loader {
     const std::string base = base_dir_.string();
     const std::string asked = base.empty() ? decoded : base.back() == '/' ? base + decoded : base + "/" + decoded;
     allowed_files_[asked] = {file, limit};
+    scene_.input_files.push_back(file);
   }
 
   // ---- tinygltf callbacks: reads only what check_uri allowed, with its checks ----------------
@@ -874,7 +875,7 @@ class Loader {
 
   Material convert_material(int index) {
     const tg::Material& gm = model_.materials[size_t(index)];
-    JsonContext ctx{file_, material_label(index), base_dir_, &scene_.warnings};
+    JsonContext ctx{file_, material_label(index), base_dir_, &scene_.warnings, &scene_.input_files};
     const json exts = parse_ext(gm.extensions_json_string);
     Material m;
     m.name = gm.name.empty() ? "material " + std::to_string(index) : gm.name;
@@ -1078,7 +1079,7 @@ class Loader {
       const tg::Camera& gc = model_.cameras[i];
       const json exts = parse_ext(gc.extensions_json_string);
       if (!exts.contains("STOKES_camera")) continue;
-      JsonContext ctx{file_, quoted_name("camera", gc.name, int(i)), base_dir_};
+      JsonContext ctx{file_, quoted_name("camera", gc.name, int(i)), base_dir_, nullptr, &scene_.input_files};
       camera_filters_[i] = parse_stokes_camera(exts["STOKES_camera"], ctx);
     }
   }
@@ -1087,7 +1088,7 @@ class Loader {
   void read_environment() {
     const json exts = parse_ext(model_.extensions_json_string);
     if (!exts.contains("STOKES_environment")) return;
-    JsonContext ctx{file_, "", base_dir_};
+    JsonContext ctx{file_, "", base_dir_, nullptr, &scene_.input_files};
     scene_.environment = parse_stokes_environment(exts["STOKES_environment"], ctx);
   }
 

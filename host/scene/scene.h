@@ -5,6 +5,7 @@
 // (gltf_loader.h) fills it; bvh/ and render/ read it. Nothing here knows about OpenCL.
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -142,6 +143,9 @@ struct Bounds3 {
 
 struct Scene {
   std::string source;  // the file it came from
+  // Every other file the scene names (buffers, images, spectrum and matrix files), as
+  // opened: a command must not write over any of them.
+  std::vector<std::filesystem::path> input_files;
 
   // Geometry, world space. normals/texcoords have one entry per position.
   std::vector<glm::vec3> positions;

@@ -169,6 +169,7 @@ Spectrum parse_spectrum_object(const json& v, SpectrumRole role, const JsonConte
     }
     std::filesystem::path p = v["file"].get<std::string>();
     if (p.is_relative()) p = ctx.base_dir / p;
+    if (ctx.files) ctx.files->push_back(p);
     try {
       return load_spectrum_csv(p, column, QuoteFileText::kNo);  // never quote what a scene points at
     } catch (const InputError& e) {
@@ -468,6 +469,7 @@ ReradiationMatrix donaldson_matrix(const Params& p) {
     return p.lookup("donaldson", [&] { return named_reradiation(src); });
   std::filesystem::path path = src;
   if (path.is_relative()) path = p.ctx().base_dir / path;
+  if (p.ctx().files) p.ctx().files->push_back(path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     p.fail("donaldson", path.string() + ": " +

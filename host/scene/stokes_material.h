@@ -24,6 +24,9 @@ struct JsonContext {
   std::filesystem::path base_dir;  // relative {"file": ...} spectra are looked up here
   // Where warn() puts its messages (Scene::warnings); nullptr: warnings are dropped.
   std::vector<std::string>* warnings = nullptr;
+  // Where the files that {"file": ...} and "donaldson" name are recorded
+  // (Scene::input_files); nullptr: not recorded.
+  std::vector<std::filesystem::path>* files = nullptr;
   [[noreturn]] void fail(const std::string& field, const std::string& problem) const;
   // Appends "<file>: <object>: <field>: <what>" to *warnings (if set).
   void warn(const std::string& field, const std::string& what) const;
