@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/expect_error.h"
 #include "film/film.h"
 #include "spectra/colour.h"
 #include "support/run_command.h"
@@ -37,9 +38,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-#define EXPECT_CONTAINS(haystack, needle)                                                   \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                         \
-      << "'" << (haystack) << "' does not contain '" << (needle) << "'"
 
 // A fresh, empty directory for one test, removed afterwards unless the test failed.
 struct ScratchDir {

@@ -22,6 +22,7 @@
 #include "cli/camera_filters.cpp"  // NOLINT: host/cli is not in stokes_core (see camera_filter_test)
 #include "cli/camera_filters.h"
 #include "common/error.h"
+#include "support/expect_error.h"
 #include "scene/gltf_loader.h"
 #include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
@@ -32,6 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace stokes;
+using stokes::test::input_error_message;
 
 const fs::path kHostile = fs::path(STOKES_TEST_DATA_DIR) / "hostile";
 
@@ -102,18 +104,6 @@ json with_stokes_material(json doc, const json& ext) {
   return doc;
 }
 
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected an InputError, nothing was thrown";
-  return "";
-}
 
 void expect_contains(const std::string& message, const std::vector<std::string>& parts) {
   for (const auto& p : parts)
@@ -123,7 +113,7 @@ void expect_contains(const std::string& message, const std::vector<std::string>&
 // Loading `doc` (as `name`) fails with a message holding the file name and `parts`.
 void expect_refused(const std::string& name, const json& doc, const std::vector<std::string>& parts) {
   SCOPED_TRACE(name);
-  const std::string msg = input_error([&] { load_gltf(write_scene(name, doc)); });
+  const std::string msg = input_error_message([&] { load_gltf(write_scene(name, doc)); });
   expect_contains(msg, {name});
   expect_contains(msg, parts);
 }
@@ -272,7 +262,7 @@ TEST(HostileNodes, InstanceExplosionIsCountedBeforeExpanding) {
   const fs::path p = write_scene("instance_bomb.gltf", doc);
   EXPECT_LT(fs::file_size(p), 4096u);
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string msg = input_error([&] { load_gltf(p); });
+  const std::string msg = input_error_message([&] { load_gltf(p); });
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   expect_contains(msg, {"instance_bomb.gltf", "67108864 triangles", "--max-triangles"});
 
@@ -283,7 +273,7 @@ TEST(HostileNodes, InstanceExplosionIsCountedBeforeExpanding) {
   o.max_triangles = 4;
   EXPECT_EQ(load_gltf(q, o).triangles.size(), 4u);
   o.max_triangles = 3;
-  expect_contains(input_error([&] { load_gltf(q, o); }), {"four_instances.gltf", "4 triangles"});
+  expect_contains(input_error_message([&] { load_gltf(q, o); }), {"four_instances.gltf", "4 triangles"});
 }
 
 TEST(HostileNodes, MaxTrianglesOnTheCommandLine) {
@@ -355,10 +345,10 @@ TEST(HostileGlb, ChunkLengthsBeyondTheFileAreRefused) {
   doc["buffers"][0]["byteLength"] = 0x7fff0000;
   doc["bufferViews"][1]["byteLength"] = 0x7ff00000;
   const fs::path big = write_file("bin_too_long.glb", glb(doc.dump(), bin, 0x7fff0000u, 0));
-  expect_contains(input_error([&] { load_gltf(big); }), {"bin_too_long.glb", "BIN chunk", "bytes"});
+  expect_contains(input_error_message([&] { load_gltf(big); }), {"bin_too_long.glb", "BIN chunk", "bytes"});
 
   const fs::path total = write_file("total_too_long.glb", glb(doc.dump(), bin, uint32_t(bin.size()), 1u << 30));
-  expect_contains(input_error([&] { load_gltf(total); }), {"total_too_long.glb", "length"});
+  expect_contains(input_error_message([&] { load_gltf(total); }), {"total_too_long.glb", "length"});
 
   std::string odd = glb(triangle_scene().dump(), "", 0);
   odd.resize(odd.size() - 8);  // no BIN chunk
@@ -368,11 +358,11 @@ TEST(HostileGlb, ChunkLengthsBeyondTheFileAreRefused) {
   std::memcpy(&odd[12], &jl, 4);
   const uint32_t tl = uint32_t(odd.size());
   std::memcpy(&odd[8], &tl, 4);
-  expect_contains(input_error([&] { load_gltf(write_file("json_unaligned.glb", odd)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_file("json_unaligned.glb", odd)); }),
                   {"json_unaligned.glb", "JSON chunk"});
 
   std::string first_bin = u32(0x46546C67) + u32(2) + u32(20 + 4) + u32(4) + u32(0x004E4942) + u32(0);
-  expect_contains(input_error([&] { load_gltf(write_file("bin_first.glb", first_bin)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_file("bin_first.glb", first_bin)); }),
                   {"bin_first.glb", "JSON chunk"});
 }
 
@@ -398,20 +388,20 @@ TEST(HostileFiles, SpectrumFilesMustBeRegularAndSmall) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
 
   // The entry points themselves.
-  expect_contains(input_error([&] { load_spectrum_csv("/dev/zero"); }), {"/dev/zero", "not a regular file"});
-  expect_contains(input_error([&] { load_reradiation_file(fifo); }), {"fifo.csv", "not a regular file"});
+  expect_contains(input_error_message([&] { load_spectrum_csv("/dev/zero"); }), {"/dev/zero", "not a regular file"});
+  expect_contains(input_error_message([&] { load_reradiation_file(fifo); }), {"fifo.csv", "not a regular file"});
 }
 
 TEST(HostileFiles, SceneFileMustBeRegularAndSmall) {
   const auto t0 = std::chrono::steady_clock::now();
-  expect_contains(input_error([&] { load_gltf("/dev/zero"); }), {"/dev/zero", "not a regular file"});
+  expect_contains(input_error_message([&] { load_gltf("/dev/zero"); }), {"/dev/zero", "not a regular file"});
   const fs::path fifo = temp_dir() / "scene_fifo.gltf";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
-  expect_contains(input_error([&] { load_gltf(fifo); }), {"scene_fifo.gltf", "not a regular file"});
+  expect_contains(input_error_message([&] { load_gltf(fifo); }), {"scene_fifo.gltf", "not a regular file"});
   const fs::path big = temp_dir() / "big.gltf";
   std::ofstream(big) << "{";
   fs::resize_file(big, (64u << 20) + 1);  // sparse
-  expect_contains(input_error([&] { load_gltf(big); }), {"big.gltf", "67108865 bytes", "64 MiB"});
+  expect_contains(input_error_message([&] { load_gltf(big); }), {"big.gltf", "67108865 bytes", "64 MiB"});
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 2.0);
 }
 
@@ -458,26 +448,26 @@ TEST(HostileImages, DimensionsAreCheckedBeforeDecodingAndErrorsNameTheImage) {
 TEST(HostileMessages, FileContentsAreNeverQuoted) {
   write_file("secret.csv", "wavelength,value\n400,SECRET-PASSWORD-123\n700,1\n");
   json doc = with_stokes_material(triangle_scene(), {{"type", "emitter"}, {"spectrum", {{"file", "secret.csv"}}}});
-  std::string msg = input_error([&] { load_gltf(write_scene("quotes_csv.gltf", doc)); });
+  std::string msg = input_error_message([&] { load_gltf(write_scene("quotes_csv.gltf", doc)); });
   expect_contains(msg, {"quotes_csv.gltf", "secret.csv:2", "field 2"});
   EXPECT_EQ(msg.find("SECRET"), std::string::npos) << msg;
 
   write_file("secret_header.csv", "SECRET-HEADER,TOKEN\n400\n700,1\n");
   doc = with_stokes_material(triangle_scene(), {{"type", "emitter"}, {"spectrum", {{"file", "secret_header.csv"}}}});
-  msg = input_error([&] { load_gltf(write_scene("quotes_header.gltf", doc)); });
+  msg = input_error_message([&] { load_gltf(write_scene("quotes_header.gltf", doc)); });
   expect_contains(msg, {"secret_header.csv:2"});
   EXPECT_EQ(msg.find("TOKEN"), std::string::npos) << msg;
 
   write_file("secret.bin", "SECRET-BUFFER-CONTENTS");
   doc = triangle_scene();
   doc["buffers"][0]["uri"] = "secret.bin";
-  msg = input_error([&] { load_gltf(write_scene("quotes_buffer.gltf", doc)); });
+  msg = input_error_message([&] { load_gltf(write_scene("quotes_buffer.gltf", doc)); });
   EXPECT_EQ(msg.find("SECRET"), std::string::npos) << msg;
 
   // A scene file's own tokens are quoted at most 32 printable characters long.
   doc = with_stokes_material(triangle_scene(), {{"type", std::string(100, 'T')}});
   doc["materials"][0]["name"] = std::string(200, 'N') + "\x1b[2J";
-  msg = input_error([&] { load_gltf(write_scene("long_name.gltf", doc)); });
+  msg = input_error_message([&] { load_gltf(write_scene("long_name.gltf", doc)); });
   expect_contains(msg, {"long_name.gltf", "material '" + std::string(32, 'N') + "...' (index 0)",
                         "'" + std::string(32, 'T') + "...'"});
   EXPECT_EQ(msg.find(std::string(33, 'N')), std::string::npos) << msg;
@@ -486,7 +476,7 @@ TEST(HostileMessages, FileContentsAreNeverQuoted) {
 
   // A JSON syntax error in a file given as a glTF quotes nothing of it.
   write_file("not_json.gltf", "SECRET-JSON-TEXT and more");
-  msg = input_error([&] { load_gltf(temp_dir() / "not_json.gltf"); });
+  msg = input_error_message([&] { load_gltf(temp_dir() / "not_json.gltf"); });
   expect_contains(msg, {"not_json.gltf"});
   EXPECT_EQ(msg.find("SECRET"), std::string::npos) << msg;
 }
@@ -511,7 +501,7 @@ TEST(HostileMessages, OnlyInputErrorsForGarbage) {
   for (size_t i = 0; i < garbage.size(); ++i) {
     SCOPED_TRACE(garbage[i].substr(0, 80));
     const std::string name = "garbage_" + std::to_string(i) + (i + 1 == garbage.size() ? ".glb" : ".gltf");
-    expect_contains(input_error([&] { load_gltf(write_file(name, garbage[i])); }), {name});
+    expect_contains(input_error_message([&] { load_gltf(write_file(name, garbage[i])); }), {name});
   }
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/expect_error.h"
 #include "common/paths.h"
 #include "spectra/reradiation.h"
 #include "spectra/spectrum.h"
@@ -17,23 +18,9 @@
 namespace stokes {
 namespace {
 
-template <class F>
-std::string input_error_message(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return "";
-}
+using test::input_error_message;
 
-#define EXPECT_CONTAINS(haystack, needle)                           \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
-      << "message '" << (haystack) << "' does not mention '" << (needle) << "'"
+
 
 const std::vector<std::string> kStems = {"CIBA12",   "CIPLAW10", "HERPICER", "HERPIORA",
                                          "IXCRLALE", "PHP8HP1C", "POLGREE",  "TEXTYELL"};

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/expect_error.h"
 #include "scene/gltf_loader.h"
 #include "spectra/colour.h"
 #include "spectra/reradiation.h"
@@ -30,6 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace stokes;
+using stokes::test::input_error_message;
 
 const fs::path kData = fs::path(STOKES_TEST_DATA_DIR) / "scene";
 const fs::path kExamples = fs::path(STOKES_TEST_DATA_DIR) / ".." / ".." / "docs" / "examples";
@@ -129,18 +131,6 @@ Material load_stokes_material(const std::string& name, const std::string& ext) {
 }
 
 // The message of the InputError that f throws ("" and a test failure if none).
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected an InputError, nothing was thrown";
-  return "";
-}
 
 void expect_contains(const std::string& message, const std::vector<std::string>& parts) {
   for (const auto& p : parts)
@@ -153,7 +143,7 @@ void expect_bad_material(const std::string& name, const std::string& ext,
   SCOPED_TRACE(name);
   fs::path p =
       write_scene(name + ".gltf", with_material(triangle_scene(), stokes_material_json(json::parse(ext))));
-  std::string msg = input_error([&] { load_gltf(p); });
+  std::string msg = input_error_message([&] { load_gltf(p); });
   expect_contains(msg, {name + ".gltf", "material 'm'"});
   expect_contains(msg, parts);
 }
@@ -342,11 +332,11 @@ TEST(SceneCamera, UnknownOrOrthographicNameIsAnError) {
   fs::path p = write_scene("cameras_bad_name.gltf", camera_scene());
   LoadOptions missing;
   missing.camera_name = "nope";
-  expect_contains(input_error([&] { load_gltf(p, missing); }),
+  expect_contains(input_error_message([&] { load_gltf(p, missing); }),
                   {"cameras_bad_name.gltf", "'nope'", "cam-a", "cam-b", "top", "node-b"});
   LoadOptions ortho;
   ortho.camera_name = "top";
-  expect_contains(input_error([&] { load_gltf(p, ortho); }),
+  expect_contains(input_error_message([&] { load_gltf(p, ortho); }),
                   {"cameras_bad_name.gltf", "orthographic cameras are not supported"});
 }
 
@@ -599,10 +589,10 @@ TEST(StokesEnvironment, SpectrumTimesRadiance) {
   EXPECT_DOUBLE_EQ((*s.environment)(560), 2.0 * named_spectrum("D65")(560));
 
   doc["extensions"] = {{"STOKES_environment", {{"spectrum", 1}, {"radiance", -1}}}};
-  expect_contains(input_error([&] { load_gltf(write_scene("environment_bad.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("environment_bad.gltf", doc)); }),
                   {"environment_bad.gltf", "STOKES_environment.radiance"});
   doc["extensions"] = {{"STOKES_environment", {{"spectrum", 1}, {"colour", 1}}}};
-  expect_contains(input_error([&] { load_gltf(write_scene("environment_key.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("environment_key.gltf", doc)); }),
                   {"environment_key.gltf", "STOKES_environment.colour"});
 }
 
@@ -691,14 +681,14 @@ TEST(StokesSheet, AxisAlongTheNormalOfAnyTriangleIsAnError) {
                                                             {{"type", "polarizer"}, {"axis", {0, 1, 0}}}))));
   ASSERT_EQ(s.triangles.size(), 2u);
   // [1, 0, 0] is the normal of the turned copy only.
-  std::string msg = input_error([&] {
+  std::string msg = input_error_message([&] {
     load_gltf(write_scene("sheet_axis_x.gltf", two_facing_triangles(stokes_material_json(
                                                    {{"type", "polarizer"}, {"axis", {1, 0, 0.001}}}))));
   });
   expect_contains(msg, {"sheet_axis_x.gltf", "material 'm'", "STOKES_material.axis",
                         "perpendicular to the sheet", "mesh 'sheet'", "node 'turned'"});
   // A retarder names its fast_axis.
-  msg = input_error([&] {
+  msg = input_error_message([&] {
     load_gltf(
         write_scene("sheet_fast_axis_z.gltf",
                     two_facing_triangles(stokes_material_json(
@@ -768,7 +758,7 @@ TEST(StokesSheetErrors, RetarderRotatorFilter) {
           .dump();
   const std::string inf = std::regex_replace(text, std::regex("12345\\.5"), "1e999");
   ASSERT_NE(inf, text);
-  expect_contains(input_error([&] { load_gltf(write_file("bad_retarder_inf_deg.gltf", inf)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_file("bad_retarder_inf_deg.gltf", inf)); }),
                   {"bad_retarder_inf_deg.gltf", "1e999"});
   expect_bad_material("bad_retarder_key", R"({"type": "retarder", "retardance": 90, "axis": [1, 0, 0]})",
                       {"STOKES_material.retardance", "unknown parameter", "retardance_deg"});
@@ -861,7 +851,7 @@ void expect_bad_camera(const std::string& name, const std::string& stokes_camera
                        const std::vector<std::string>& parts) {
   SCOPED_TRACE(name);
   fs::path p = write_scene(name + ".gltf", filter_camera_scene(json::parse(stokes_camera)));
-  std::string msg = input_error([&] { load_gltf(p); });
+  std::string msg = input_error_message([&] { load_gltf(p); });
   expect_contains(msg, {name + ".gltf", "camera 'main' (index 0)"});
   expect_contains(msg, parts);
 }
@@ -908,7 +898,7 @@ TEST(StokesCameraErrors, BadFilters) {
   json doc = filter_camera_scene(json::object());
   doc["cameras"][1]["extensions"] = {{"STOKES_camera", {{"filters", {{{"type", "nd"}}}}}}};
   doc["cameras"][1].erase("name");
-  expect_contains(input_error([&] { load_gltf(write_scene("bad_cam_unused.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("bad_cam_unused.gltf", doc)); }),
                   {"bad_cam_unused.gltf", "camera 1", "STOKES_camera.filters[0].type", "'nd'"});
 }
 
@@ -1010,7 +1000,7 @@ TEST(StokesMaterialErrors, ConductorDielectricEmitterParameters) {
 TEST(StokesMaterialErrors, UnnamedMaterialIsNamedByIndex) {
   json doc = triangle_scene();
   doc["materials"] = json::array({{{"extensions", {{"STOKES_material", {{"type", "nope"}}}}}}});
-  expect_contains(input_error([&] { load_gltf(write_scene("bad_unnamed.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("bad_unnamed.gltf", doc)); }),
                   {"bad_unnamed.gltf", "material 0", "STOKES_material.type"});
 }
 
@@ -1189,7 +1179,7 @@ TEST(StokesFluorescentErrors, DonaldsonForm) {
         "bad_fluo_name.gltf",
         with_material(triangle_scene(), stokes_material_json(json::parse(
                                             R"({"type": "fluorescent", "donaldson": "bfc450:NOPE"})"))));
-    msg = input_error([&] { load_gltf(p); });
+    msg = input_error_message([&] { load_gltf(p); });
     expect_contains(msg, {"bad_fluo_name.gltf", "material 'm'", "STOKES_material.donaldson", "bfc450:NOPE"});
     expect_contains(msg, named_reradiation_names());
   }
@@ -1296,35 +1286,35 @@ TEST(StokesFluorescent, MatrixWarningsReachSceneWarnings) {
 
 // ---- bad files --------------------------------------------------------------------------------
 TEST(SceneFileErrors, MissingAndMalformedFiles) {
-  expect_contains(input_error([&] { load_gltf(temp_dir() / "does_not_exist.gltf"); }),
+  expect_contains(input_error_message([&] { load_gltf(temp_dir() / "does_not_exist.gltf"); }),
                   {"does_not_exist.gltf", "not found"});
   fs::path p = write_file("malformed.gltf", "{ \"asset\": {\"version\": \"2.0\"}, ");
-  expect_contains(input_error([&] { load_gltf(p); }), {"malformed.gltf"});
+  expect_contains(input_error_message([&] { load_gltf(p); }), {"malformed.gltf"});
   p = write_file("malformed.glb", std::string("glTF\x02\0\0\0\x10\0\0\0", 12));
-  expect_contains(input_error([&] { load_gltf(p); }), {"malformed.glb"});
+  expect_contains(input_error_message([&] { load_gltf(p); }), {"malformed.glb"});
 
   json doc = triangle_scene();
   doc["buffers"][0]["uri"] = "no_such_buffer.bin";
-  expect_contains(input_error([&] { load_gltf(write_scene("missing_buffer.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("missing_buffer.gltf", doc)); }),
                   {"missing_buffer.gltf", "no_such_buffer.bin"});
 
   doc = with_material(triangle_scene(), json::parse(R"({"name": "tex", "pbrMetallicRoughness": {
                                                           "baseColorTexture": {"index": 0}, "metallicFactor": 0}})"));
   doc["textures"] = json::parse(R"([{"source": 0}])");
   doc["images"] = json::parse(R"([{"uri": "no_such_image.png"}])");
-  expect_contains(input_error([&] { load_gltf(write_scene("missing_image.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("missing_image.gltf", doc)); }),
                   {"missing_image.gltf", "material 'tex'", "baseColorTexture", "no_such_image.png"});
 }
 
 TEST(SceneFileErrors, AccessorAndIndexOutOfRange) {
   json doc = triangle_scene();
   doc["accessors"][0]["count"] = 4;
-  expect_contains(input_error([&] { load_gltf(write_scene("accessor_range.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("accessor_range.gltf", doc)); }),
                   {"accessor_range.gltf", "accessor 0", "out of range"});
 
   doc = triangle_scene();
   doc["accessors"][0]["byteOffset"] = 4;
-  expect_contains(input_error([&] { load_gltf(write_scene("accessor_offset.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("accessor_offset.gltf", doc)); }),
                   {"accessor_offset.gltf", "accessor 0", "out of range"});
 
   doc = triangle_scene();
@@ -1335,12 +1325,12 @@ TEST(SceneFileErrors, AccessorAndIndexOutOfRange) {
   doc["accessors"].push_back({{"bufferView", 1}, {"componentType", 5123}, {"count", 3}, {"type", "SCALAR"}});
   doc["meshes"][0]["primitives"][0]["indices"] = 1;
   doc["meshes"][0]["primitives"][0].erase("material");
-  expect_contains(input_error([&] { load_gltf(write_scene("index_range.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("index_range.gltf", doc)); }),
                   {"index_range.gltf", "index 7", "out of range"});
 
   doc = triangle_scene();
   doc["meshes"][0]["primitives"][0]["material"] = 3;
-  expect_contains(input_error([&] { load_gltf(write_scene("material_range.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("material_range.gltf", doc)); }),
                   {"material_range.gltf", "material 3", "out of range"});
 }
 
@@ -1349,14 +1339,14 @@ TEST(SceneFileErrors, SparseAccessorsAndRequiredExtensions) {
   doc["meshes"][0]["primitives"][0].erase("material");
   doc["accessors"][0]["sparse"] = json::parse(
       R"({"count": 1, "indices": {"bufferView": 0, "componentType": 5125}, "values": {"bufferView": 0}})");
-  expect_contains(input_error([&] { load_gltf(write_scene("sparse.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("sparse.gltf", doc)); }),
                   {"sparse.gltf", "sparse accessors are not supported"});
 
   doc = triangle_scene();
   doc["meshes"][0]["primitives"][0].erase("material");
   doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
   doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
-  expect_contains(input_error([&] { load_gltf(write_scene("required_ext.gltf", doc)); }),
+  expect_contains(input_error_message([&] { load_gltf(write_scene("required_ext.gltf", doc)); }),
                   {"required_ext.gltf", "KHR_draco_mesh_compression", "not supported"});
 }
 

@@ -10,26 +10,16 @@
 #include <vector>
 
 #include "common/error.h"
+#include "support/expect_error.h"
 #include "spectra/colour.h"
 #include "spectra/spectrum.h"
 
 namespace stokes {
 namespace {
 
+using test::input_error_message;
+
 // Runs `f`, expects an InputError and returns its message ("" and a failure otherwise).
-template <class F>
-std::string input_error_message(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return "";
-}
 
 #define EXPECT_CONTAINS(haystack, needle)                                                   \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                         \

@@ -10,7 +10,8 @@ namespace stokes {
 // Exit statuses of the `stokes` command.
 enum ExitStatus : int {
   kExitOk = 0,
-  kExitInputError = 1,   // a scene, spectrum or data file is missing or wrong
+  kExitInputError = 1,   // a scene, spectrum or data file is missing or wrong, or an output
+                         // (standard output included) cannot be written
   kExitUsageError = 2,   // bad command line
   kExitDeviceError = 2,  // no OpenCL platform/device, or the device failed
 };

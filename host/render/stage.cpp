@@ -57,7 +57,7 @@ Stage::Stage(ComputeDevice& device, ProgramSet& programs, const std::string& fil
              const WavefrontBindings& bindings, const Launcher& launcher, size_t max_local)
     : built_(true), name_(kernel) {
   kernel_ = make_kernel(programs.program(file), kernel);
-  bind_wavefront_args(device, kernel_, kernel, bindings);
+  bind_wavefront_args(kernel_, kernel, bindings);
   local_ = launcher.local_size();
   if (max_local) local_ = std::min(local_, max_local);
   try {

@@ -26,7 +26,7 @@ RunConstants RunConstants::make(const Camera& camera, int width, int height, uin
 }
 
 
-void bind_wavefront_args(ComputeDevice& device, cl::Kernel& k, const std::string& kernel_name,
+void bind_wavefront_args(cl::Kernel& k, const std::string& kernel_name,
                          const WavefrontBindings& b) {
   cl_uint index = 0;
   const char* arg = "pool";

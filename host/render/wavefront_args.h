@@ -34,7 +34,7 @@ struct WavefrontBindings {
 
 // Sets every argument of `kernel`; throws DeviceError naming the kernel and the argument
 // when the device refuses one.
-void bind_wavefront_args(ComputeDevice& device, cl::Kernel& kernel, const std::string& kernel_name,
+void bind_wavefront_args(cl::Kernel& kernel, const std::string& kernel_name,
                          const WavefrontBindings& b);
 
 }  // namespace stokes
