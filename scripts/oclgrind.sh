@@ -14,7 +14,8 @@
 # the Oclgrind .icd), so the tests' own device choice (host/device/device.cpp: first GPU,
 # else first CPU; STOKES_TEST_DEVICE) finds the Oclgrind device, the only one there.
 # Logs: build/oclgrind/<test>.log (Oclgrind's reports), <test>.out (the test's output),
-# <test>.xml (GoogleTest results). STOKES_OCLGRIND_TIMEOUT: seconds per test (default 900).
+# <test>.xml (GoogleTest results). STOKES_OCLGRIND_TIMEOUT: seconds per test (default 900);
+# STOKES_TEST_SIZE_DIVISOR: the kernel tests' sample and ray counts divided by it (default 64).
 # Oclgrind reports lines of the assembled kernel source ("input.cl"): host/device/program.cpp
 # inlines the #included headers with "#line N" (no file name), so a line number refers to
 # the file that holds the reported kernel or to one of the headers it includes.
@@ -27,6 +28,7 @@ cd "$here"
 
 build_dir=${STOKES_BUILD_DIR:-build}
 per_test=${STOKES_OCLGRIND_TIMEOUT:-900}
+size_divisor=${STOKES_TEST_SIZE_DIVISOR:-64}
 jobs=$(nproc 2>/dev/null || echo 2)
 install_packages "${stokes_build_packages[@]}" oclgrind
 
@@ -108,8 +110,11 @@ done
 for t in "${tests[@]}"; do
   rm -f "$out/$t.log" "$out/$t.xml"
   start=$(now_s)
-  OCLGRIND_LOG="$here/$out/$t.log" timeout -k 10 "$per_test" stdbuf -o0 -e0 \
-    "$build_dir/tests/$t" --gtest_output="xml:$out/$t.xml" >"$out/$t.out" 2>&1
+  # the statistical tests' sample and ray counts divided (tests/support/device_fixture.h);
+  # the million-triangle build is the host's, its traversal the same kernel as the others'
+  STOKES_TEST_SIZE_DIVISOR=$size_divisor OCLGRIND_LOG="$here/$out/$t.log" timeout -k 10 "$per_test" \
+    stdbuf -o0 -e0 "$build_dir/tests/$t" --gtest_output="xml:$out/$t.xml" \
+    --gtest_filter=-BvhBuild.OneMillionTrianglesBuildAndTraverse >"$out/$t.out" 2>&1
   rc=$?
   took=$(elapsed "$start")
   errors=$(oclgrind_errors "$out/$t.log")

@@ -39,9 +39,9 @@ using test::test_device;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kNwl = 8;  // STOKES_NWL the test program is built with (the records below assume 8)
-constexpr int kSamples = 1 << 19;  // per rough BSDF case
-constexpr int kDetail = 1 << 14;   // samples of each case checked against the eval functions
-constexpr int kLightSamples = 1 << 19;
+const int kSamples = test::scaled_count(1 << 19);  // per rough BSDF case
+const int kDetail = test::scaled_count(1 << 14);   // samples of each case checked against the eval functions
+constexpr int kLightSamples = 1 << 19;  // not scaled: the environment's share fills its 2048 cells
 
 // Relative agreement of a sampler's pdf/weight with the eval function at the same
 // directions; the float rounding of the half vector the eval recomputes gives ~1e-6 where

@@ -29,7 +29,7 @@ using test::set_args;
 using test::test_device;
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kSamples = 1 << 20;  // per sampler test
+const int kSamples = test::scaled_count(1 << 20);  // per sampler test
 
 // Chi-square tests in this file (sampler tests below); each uses the Šidák-corrected level
 // so the whole file fails by chance with probability 0.01 at most.

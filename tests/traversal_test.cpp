@@ -212,11 +212,12 @@ TEST_F(Traversal, ClosestAndAnyHitMatchBruteForceOnRandomSoup) {
   Scene s = random_soup(4000, 1);
   Bvh bvh = build_bvh(s.positions, s.triangles);
   EXPECT_EQ(bvh.stats.degenerate_dropped, 0u);
-  Rays rays = random_rays(20000, 2, false);
+  const int n = test::scaled_count(20000);
+  Rays rays = random_rays(n, 2, false);
   Result r = run(s, bvh, rays);
   expect_same_closest(r, rays);
   // finite rays for any hit
-  Rays finite = random_rays(20000, 3, true);
+  Rays finite = random_rays(n, 3, true);
   Result rf = run(s, bvh, finite);
   expect_same_closest(rf, finite);
   int occluded = 0;
@@ -226,8 +227,8 @@ TEST_F(Traversal, ClosestAndAnyHitMatchBruteForceOnRandomSoup) {
     // consistency: occluded exactly when the closest hit lies before tmax
     EXPECT_EQ(rf.vis_traversal[i] == 0, prim_of(rf.traversal[i]) >= 0) << "ray " << i;
   }
-  EXPECT_GT(occluded, 1000);
-  EXPECT_LT(occluded, 19000);
+  EXPECT_GT(occluded, n / 20);
+  EXPECT_LT(occluded, n - n / 20);
 }
 
 TEST_F(Traversal, DegenerateHeavyMeshMatchesBruteForceAndDropsDegenerates) {
@@ -235,7 +236,7 @@ TEST_F(Traversal, DegenerateHeavyMeshMatchesBruteForceAndDropsDegenerates) {
   Bvh bvh = build_bvh(s.positions, s.triangles);
   // 2000 constructed degenerates + the sphere's 2·48 pole triangles of zero area
   EXPECT_EQ(bvh.stats.degenerate_dropped, 2000u + 2u * 48u);
-  Rays rays = random_rays(20000, 11, false);
+  Rays rays = random_rays(test::scaled_count(20000), 11, false);
   Result r = run(s, bvh, rays);
   expect_same_closest(r, rays);
   for (size_t i = 0; i < r.vis_traversal.size(); ++i)
@@ -245,7 +246,8 @@ TEST_F(Traversal, DegenerateHeavyMeshMatchesBruteForceAndDropsDegenerates) {
 TEST_F(Traversal, ClosestHitDistanceMatchesDoublePrecisionReference) {
   Scene s = random_soup(1500, 5);
   Bvh bvh = build_bvh(s.positions, s.triangles);
-  Rays rays = random_rays(3000, 6, false);
+  const int n = test::scaled_count(3000);
+  Rays rays = random_rays(n, 6, false);
   Result r = run(s, bvh, rays);
   int compared = 0;
   for (size_t i = 0; i < rays.o.size(); ++i) {
@@ -260,13 +262,13 @@ TEST_F(Traversal, ClosestHitDistanceMatchesDoublePrecisionReference) {
       ++compared;
     }
   }
-  EXPECT_GT(compared, 300);
+  EXPECT_GT(compared, n / 10);
 }
 
 TEST_F(Traversal, ResultsDoNotDependOnWorkGroupSize) {
   Scene s = random_soup(3000, 9);
   Bvh bvh = build_bvh(s.positions, s.triangles);
-  Rays rays = random_rays(5000, 10, true);
+  Rays rays = random_rays(test::scaled_count(5000), 10, true);
   Result base = run(s, bvh, rays, 0);
   for (size_t local : {1u, 16u, 64u, 128u}) {
     Result r = run(s, bvh, rays, local);

@@ -21,6 +21,19 @@ T& kept_to_exit(T&& value) {
   return *new T(std::forward<T>(value));
 }
 
+// A kernel test's sample or ray count n divided by STOKES_TEST_SIZE_DIVISOR (default 1;
+// at least 1): scripts/oclgrind.sh divides them so that a checking OpenCL implementation,
+// which interprets every work-item, gets through the statistical tests. Their tolerances
+// follow from the counts.
+inline int scaled_count(int n) {
+  static const int divisor = [] {
+    const char* d = std::getenv("STOKES_TEST_SIZE_DIVISOR");
+    const int v = d ? std::atoi(d) : 1;
+    return v >= 1 ? v : 1;
+  }();
+  return n / divisor > 0 ? n / divisor : 1;
+}
+
 inline ComputeDevice& test_device() {
   static ComputeDevice& device = [] () -> ComputeDevice& {
     const char* spec = std::getenv("STOKES_TEST_DEVICE");
