@@ -14,7 +14,7 @@
 # the Oclgrind .icd), so the tests' own device choice (host/device/device.cpp: first GPU,
 # else first CPU; STOKES_TEST_DEVICE) finds the Oclgrind device, the only one there.
 # Logs: build/oclgrind/<test>.log (Oclgrind's reports), <test>.out (the test's output),
-# <test>.xml (GoogleTest results). STOKES_OCLGRIND_TIMEOUT: seconds per test (default 900);
+# <test>.xml (GoogleTest results). STOKES_OCLGRIND_TIMEOUT: seconds per test (default 2400);
 # STOKES_TEST_SIZE_DIVISOR: the kernel tests' sample and ray counts divided by it (default 64).
 # Oclgrind reports lines of the assembled kernel source ("input.cl"): host/device/program.cpp
 # inlines the #included headers with "#line N" (no file name), so a line number refers to
@@ -27,7 +27,7 @@ cd "$here"
 . scripts/common.sh
 
 build_dir=${STOKES_BUILD_DIR:-build}
-per_test=${STOKES_OCLGRIND_TIMEOUT:-900}
+per_test=${STOKES_OCLGRIND_TIMEOUT:-2400}
 size_divisor=${STOKES_TEST_SIZE_DIVISOR:-64}
 jobs=$(nproc 2>/dev/null || echo 2)
 install_packages "${stokes_build_packages[@]}" oclgrind

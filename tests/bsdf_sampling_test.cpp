@@ -41,7 +41,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kNwl = 8;  // STOKES_NWL the test program is built with (the records below assume 8)
 const int kSamples = test::scaled_count(1 << 19);  // per rough BSDF case
 const int kDetail = test::scaled_count(1 << 14);   // samples of each case checked against the eval functions
-constexpr int kLightSamples = 1 << 19;  // not scaled: the environment's share fills its 2048 cells
+const int kLightSamples = test::scaled_count(1 << 19);
 
 // Relative agreement of a sampler's pdf/weight with the eval function at the same
 // directions; the float rounding of the half vector the eval recomputes gives ~1e-6 where
@@ -1003,7 +1003,11 @@ TEST(LightSampling, TriangleDirectionsMatchTheirPdf) {
 TEST(LightSampling, EnvironmentIsUniformOverTheSphere) {
   const LightScene s = light_scene();
   const double pdf = s.lights[kLightEnv].pmf / (4 * kPi);
-  constexpr int nt = 32, nphi = 64;
+  long chosen = 0;
+  for (const LightRecord& r : light_run()) chosen += (int)r.chosen == kLightEnv;
+  // 32 × 64 cells, fewer when the sample count is divided (STOKES_TEST_SIZE_DIVISOR): at
+  // least about 20 samples a cell
+  const int nt = chosen >= 20 * 32 * 64 ? 32 : 8, nphi = 2 * nt;
   std::vector<double> observed(nt * nphi, 0.0);
   long n = 0, bad = 0;
   for (const LightRecord& r : light_run()) {

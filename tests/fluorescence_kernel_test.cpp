@@ -37,7 +37,7 @@ struct Tables {
 };
 
 const Tables& tables() {
-  static const Tables tb = [] {
+  static const Tables& tb = kept_to_exit([] {
     Tables r;
     r.matrices.push_back(parametric_reradiation(Spectrum::constant(0.2), Spectrum::tabulated({380, 400, 560, 580}, {0, 1, 1, 0}),
                                                 Spectrum::tabulated({480, 520, 620, 660}, {0, 1, 1, 0}), 0.9));
@@ -58,7 +58,7 @@ const Tables& tables() {
     r.table = test_device().upload(r.t.fluorescence, "fluorescence table");
     r.materials = test_device().upload(r.t.materials, "materials");
     return r;
-  }();
+  }());
   return tb;
 }
 
