@@ -47,14 +47,17 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
   std::vector<double> s1(nb, 0.0), s2(nb, 0.0);
   std::vector<float> prev = pt.film().s0;
   double wall = 0.0;
+  // a timed pass draws the samples per pixel that one run of the tracer holds (several on
+  // CPU devices), as stokes render does
+  const uint32_t k = pt.samples_per_run();
   for (int p = 0; p < args.passes; ++p) {
     const auto t = std::chrono::steady_clock::now();
-    pt.render_pass();
+    pt.tracer().render_samples(k);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     const std::vector<float> cur = pt.film().s0;  // running mean over passes_done passes
     const double n = pt.samples_per_pixel();
     for (size_t i = 0; i < nb; ++i) {
-      const double v = cur[i] * n - prev[i] * (n - 1);  // this pass alone
+      const double v = cur[i] * n - prev[i] * (n - k);  // this pass alone: k samples' sum
       s1[i] += v;
       s2[i] += v * v;
     }
@@ -63,8 +66,9 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
   double var_sum = 0.0, mean_sum = 0.0;
   for (size_t i = 0; i < nb; ++i) {
     const double m = s1[i] / args.passes;
-    var_sum += std::max(0.0, (s2[i] / args.passes - m * m) * args.passes / (args.passes - 1.0));
-    mean_sum += m;
+    // the variance of one sample: that of a pass's sum of k, over k; the mean of one sample
+    var_sum += std::max(0.0, (s2[i] / args.passes - m * m) * args.passes / (args.passes - 1.0)) / k;
+    mean_sum += m / k;
   }
   const double mean_var = var_sum / nb, mean_value = mean_sum / nb;
   const RenderCounters& c = pt.counters();
@@ -110,10 +114,11 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
                                      : 0.0},
           {"pool_size", pt.tracer().pool_size()},
           {"fused_extend_sort", pt.tracer().fused()},
-          {"bounces_per_pass", bounces / args.passes},
+          {"bounces_per_pass", bounces / args.passes},  // (a pass of samples_per_pass samples)
           {"band_variance_per_sample", mean_var},
           {"relative_noise", mean_value > 0 ? std::sqrt(mean_var) / mean_value : 0.0},
-          {"efficiency", mean_var > 0 ? 1.0 / (mean_var * wall / args.passes) : 0.0},
+          {"samples_per_pass", k},
+          {"efficiency", mean_var > 0 ? 1.0 / (mean_var * wall / (args.passes * (double)k)) : 0.0},
           {"kernel_build_ms", pt.build_ms()}};
 }
 

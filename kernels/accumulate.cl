@@ -1,10 +1,11 @@
 /* Wavefront stage 6, accumulate: adds the radiance of finished paths to their pixels:
- * when a pass fits in the pool, once at its end over the slots in order (slot = pixel:
- * the film is swept in memory order); otherwise every bounce, the paths that ended last
- * bounce (finished_queue[0 .. RECYCLED)), before generate reuses their slots. A pass starts one
- * sample per pixel, so no two work-items touch one pixel, each pixel receives its samples
- * in pass order and the sum is the same whatever the work-group size, the slots or the
- * queue order.
+ * when a run of pixels fits in the pool, once at its end, a pixel per work-item over its
+ * slots in order (the film is swept in memory order, a pixel's samples one after another);
+ * otherwise every bounce, the paths that ended last bounce (finished_queue[0 .. RECYCLED)),
+ * before generate reuses their slots. No two work-items touch one pixel (with regeneration
+ * a pass starts one sample per pixel), each pixel receives its samples in sample order and
+ * the sum is the same whatever the work-group size, the slots, the queue order or how many
+ * samples a run draws per pixel.
  *
  * The batch estimator of ∫ g(λ) dλ is Σ_k g(λ_k) / (N p(λ_k)) (stratified importance
  * sampling, wavelength.h). Band b of width Δ receives the band average (1/Δ)∫_b L dλ;
@@ -98,13 +99,9 @@ inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NO
  * where generate starts a new path next bounce.) */
 inline void sample_done(int i, WAVEFRONT_PARAMS) { film_samples[path_pixel[i]] += 1u; }
 
-/* Every path that ended this bounce; fluorescent ones (their radiance is on the light
- * side) are queued for accumulate_fluorescent instead, so that the N² fold runs only for
- * them. */
-kernel void accumulate_film(WAVEFRONT_PARAMS) {
-  const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_ACCUMULATE]) return;
-  const int i = queue_counts[QUEUE_ACCUMULATE_SLOTS] ? q : finished_queue[q];
+/* Adds path i to its pixel; a fluorescent path (its radiance is on the light side) is
+ * queued for accumulate_fluorescent instead, so that the N² fold runs only for those. */
+inline void accumulate_path(int i, WAVEFRONT_PARAMS) {
 #if STOKES_FLUORESCENCE
   if (path_flags[i] & PATH_FLAG_FLUORESCENT) {
     fluo_queue[atomic_inc(&queue_counts[QUEUE_FLUO])] = i;
@@ -126,6 +123,22 @@ kernel void accumulate_film(WAVEFRONT_PARAMS) {
   }
   for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
+}
+
+/* The paths that ended last bounce (the finished queue), or at the end of a run that fits
+ * the pool its pixels, one work-item each: a pixel's GEN_SAMPLES paths lie in consecutive
+ * slots and are added in sample order, so the pixel's part of the film stays in the core's
+ * cache over its samples (the host draws several samples per pixel in a run on CPU devices,
+ * and never for fluorescent paths, whose queue would mix them). */
+kernel void accumulate_film(WAVEFRONT_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_ACCUMULATE]) return;
+  if (queue_counts[QUEUE_ACCUMULATE_SLOTS]) {
+    const int per_pixel = queue_counts[QUEUE_GEN_SAMPLES];
+    for (int j = 0; j < per_pixel; ++j) accumulate_path(q * per_pixel + j, WAVEFRONT_ARGS);
+  } else {
+    accumulate_path(finished_queue[q], WAVEFRONT_ARGS);
+  }
 }
 
 #if STOKES_FLUORESCENCE

@@ -3,8 +3,9 @@
  * is refilled every bounce as paths finish). The new paths take first the slots of the
  * paths that finished last bounce (finished_queue[0 .. RECYCLED)), then slots from the top
  * of the free stack (free_queue[0 .. FREE), popped from FREE − 1 down); the g-th starts
- * pixel GEN_PIXEL + g, sample GEN_SAMPLE (the host's control entries of the counter
- * block) and is appended to the current ray queue after the paths that go on. Each path gets a wavelength batch, stratified with one
+ * pixel GEN_PIXEL + g / GEN_SAMPLES, sample GEN_SAMPLE + g % GEN_SAMPLES (the host's
+ * control entries of the counter block: a pixel's samples take consecutive rays, and
+ * GEN_SAMPLES is 1 with regeneration) and is appended to the current ray queue after the paths that go on. Each path gets a wavelength batch, stratified with one
  * random offset and importance-sampled over the sensor's range (wavelength.h), a unit
  * throughput and no radiance yet; the slot is queued for extension. */
 #ifndef STOKES_GENERATE_H
@@ -24,8 +25,9 @@ STOKES_INLINE int generate_path(int g, WAVEFRONT_PARAMS) {
   const int n = queue_counts[QUEUE_GEN_COUNT];
   const int recycled = queue_counts[QUEUE_RECYCLED];
   const int i = g < recycled ? finished_queue[g] : free_queue[queue_counts[QUEUE_FREE] - 1 - (g - recycled)];
-  const uint pixel = (uint)(queue_counts[QUEUE_GEN_PIXEL] + g);
-  const uint sample = (uint)queue_counts[QUEUE_GEN_SAMPLE];
+  const uint per_pixel = (uint)queue_counts[QUEUE_GEN_SAMPLES];
+  const uint pixel = (uint)queue_counts[QUEUE_GEN_PIXEL] + (uint)g / per_pixel;
+  const uint sample = (uint)queue_counts[QUEUE_GEN_SAMPLE] + (uint)g % per_pixel;
   const SampleStream stream = sample_stream(seed, pixel, sample);
   const float2 jitter = sample_pair(stream, DIM_PIXEL_X / 2);
   const float sx = ((float)(pixel % width) + jitter.x) / (float)width;

@@ -143,7 +143,7 @@ TEST(CliHelp, EveryOptionShowsItsDefaultAndMeaning) {
   const std::string help = stokes("render --help").output;
   for (const char* o : {"-o", "--spp", "--res", "--max-depth", "--seed", "--device", "--wavelengths", "--bands",
                         "--exposure", "--camera", "--polarization", "--fluorescence", "--filter", "--stokes", "--polvis",
-                        "--half", "--max-triangles", "--local-size", "--verbose", "--quiet"})
+                        "--half", "--max-triangles", "--samples-per-run", "--local-size", "--verbose", "--quiet"})
     EXPECT_EQ(shown_default(help, o).find('<'), std::string::npos) << o << ": " << shown_default(help, o) << "\n" << help;
   EXPECT_EQ(shown_default(help, "--spp"), "16");
   EXPECT_EQ(shown_default(help, "--res"), "512x512");

@@ -257,6 +257,47 @@ TEST(Regeneration, FilmIsBitIdenticalWhateverThePoolWithStokesOutputOfPlainPaths
   expect_same_film(plain, settings(0, 0, true), {settings(256, 0, true)});
 }
 
+// Several samples per pixel in one run (PathTracer::render_samples; CPU chunks draw
+// kSamplesPerRun at a time): a pixel's samples in consecutive slots, accumulated one after
+// another in sample order. The film must be the same bit for bit as from one sample per
+// pass, including a chunk size that is not a multiple of the samples (pool 1000, 5 samples:
+// runs of 200 pixels) and S0..S3 of polarised paths.
+TEST(Regeneration, FilmIsBitIdenticalWhateverTheSamplesPerRun) {
+  for (const bool stokes : {false, true}) {
+    for (const size_t pool : {size_t(1000), size_t(0)}) {
+      RenderSettings rs = settings(pool, 0, stokes);
+      rs.schedule = PassSchedule::kChunks;
+      constexpr uint32_t kSamples = 5;
+      RenderRun one, several;
+      {
+        Renderer r(test_device(), box(), rs);
+        for (uint32_t p = 0; p < kSamples; ++p) r.render_pass();
+        one.film = r.film(&one.layers);
+        one.stokes_xyz = r.stokes_xyz();
+        one.pool = r.tracer().pool_size();
+      }
+      {
+        Renderer r(test_device(), box(), rs);
+        ASSERT_EQ(r.samples_per_run(), kSamplesPerRun) << "chunks on a device without fluorescent paths";
+        r.render_samples(0, kSamples);
+        EXPECT_EQ(r.samples_per_pixel(), kSamples);
+        expect_counts(r, kSamples, describe(rs) + ", five samples in one run");
+        EXPECT_EQ(r.counters().camera_rays, (uint64_t)kSamples * kPixels) << describe(rs);
+        several.film = r.film(&several.layers);
+        several.stokes_xyz = r.stokes_xyz();
+        several.pool = r.tracer().pool_size();
+      }
+      const std::vector<std::string> diffs = film_differences(one, several);
+      EXPECT_TRUE(diffs.empty()) << describe(rs) << " (pool " << several.pool << "): " << kSamples
+                                 << " samples in one run against one per pass:\n  " << [&] {
+                                      std::string s;
+                                      for (const std::string& d : diffs) s += d + "\n  ";
+                                      return s;
+                                    }();
+    }
+  }
+}
+
 // The same determinism argument across the number of Stokes rows: where nothing polarises,
 // a path's S0 is computed from the same random numbers by the same arithmetic whether the
 // film records one component or four, so S0 (bands and XYZ) is bit-identical and S1..S3

@@ -114,6 +114,9 @@ std::vector<OptionDoc> render_options() {
        "how a pass runs on the device: path, one kernel that takes each path from its camera ray to its end "
        "(fastest on CPUs); wavefront, a kernel per stage over queues of paths (for GPUs); auto, path on CPU "
        "devices and wavefront elsewhere (docs/architecture.md); the image is the same"},
+      {"--samples-per-run", "N", "8 on CPU devices, else 1",
+       "samples of a pixel drawn together in one run of the path pool (1..64), added to the film one after "
+       "another while the pixel's part of it is in the cache; not with fluorescent paths (1); the image is the same"},
       {"--local-size", "N", "64",
        "OpenCL work-group size of the launches (at most what the device allows for each kernel; the "
        "fluorescent kernels may use less)"},
@@ -174,6 +177,7 @@ int cmd_render(const std::vector<std::string>& argv_given) {
     throw UsageError("--wavelengths must be 4, 8 or 16");
   if (auto b = args.value("--bands")) rs.bands = BandLayout::parse(*b);
   rs.local_size = (size_t)args.integer_or("--local-size", 0, 0, 1024);
+  rs.samples_per_run = (uint32_t)args.integer_or("--samples-per-run", 0, 1, 64);
   const std::string kernels = args.string_or("--kernels", "auto");
   if (kernels != "auto" && kernels != "path" && kernels != "wavefront")
     throw UsageError("--kernels must be auto, path or wavefront, got '" + kernels + "'");

@@ -44,11 +44,20 @@ constexpr size_t kFluorescentMaxLocal = 32;
 // enough that regeneration keeps it full over a pass), at most one per pixel, and at most
 // what fits in a quarter of the device's memory; never below 4096 paths (an allocation
 // failure then names the buffer).
+bool chunked_schedule(const RenderSettings& s, const ComputeDevice& device) {
+  return s.schedule == PassSchedule::kChunks || (s.schedule == PassSchedule::kAuto && device.info().type == "CPU");
+}
+
+uint32_t samples_per_run_for(const RenderSettings& s, const ComputeDevice& device, const KernelConfig& c) {
+  if (!chunked_schedule(s, device) || c.fluorescence) return 1;
+  return s.samples_per_run ? s.samples_per_run : kSamplesPerRun;
+}
+
 size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, const KernelConfig& c) {
   if (s.width <= 0 || s.height <= 0) throw UsageError("the image size must be positive");
   const bool cpu = device.info().type == "CPU";
   const size_t max_pool = s.max_pool ? s.max_pool : (size_t(1) << (cpu ? 15 : 18));
-  size_t pool = std::min((size_t)s.width * s.height, max_pool);
+  size_t pool = std::min((size_t)s.width * s.height * samples_per_run_for(s, device, c), max_pool);
   const size_t per_path = PathPool::bytes_per_path(c.wavelengths, c.polarisation, c.rows, c.fluorescence);
   const uint64_t mem = device.info().global_memory;
   if (mem > 0) pool = std::min(pool, std::max<size_t>(4096, (size_t)(mem / 4 / per_path)));
@@ -94,8 +103,8 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
   auto stage = [&](const char* file, const char* kernel, size_t max_local = 0) {
     return Stage(device, programs_, file, kernel, b, launcher_, max_local);
   };
-  const bool cpu = device.info().type == "CPU";
-  chunked_ = settings.schedule == PassSchedule::kChunks || (settings.schedule == PassSchedule::kAuto && cpu);
+  chunked_ = chunked_schedule(settings, device);
+  samples_per_run_ = samples_per_run_for(settings, device, config_);
   if (fused_) {
     // the path kernel shades every family this configuration builds (trace.cl) and traces
     // its own shadow rays: no shade kernel, no connect
@@ -145,32 +154,41 @@ void PathTracer::read_counts() {
   device_.read(pool_.queue_counts, counts_.data(), counts_.size() * sizeof(cl_int), "the queue counters");
 }
 
-void PathTracer::render_pass() {
+void PathTracer::render_samples(uint32_t samples) {
   const uint32_t npix = (uint32_t)settings_.width * settings_.height;
-  if (chunked_) {
-    for (uint32_t first = 0; first < npix; first += (uint32_t)pool_.size)
-      run_pixels(first, std::min<uint32_t>((uint32_t)pool_.size, npix - first));
-  } else {
-    run_pixels(0, npix);
+  while (samples > 0) {
+    const uint32_t k = std::min(samples, samples_per_run_);
+    if (chunked_) {
+      // runs of whole pixels, each pixel's k samples in consecutive slots
+      const uint32_t pixels = std::max<uint32_t>(1, (uint32_t)(pool_.size / k));
+      for (uint32_t first = 0; first < npix; first += pixels)
+        run_pixels(first, std::min<uint32_t>(pixels, npix - first), k);
+    } else {
+      run_pixels(0, npix, k);
+    }
+    launcher_.sync();
+    counters_.launched_items = launcher_.launched_items() - launched_base_;
+    passes_ += k;
+    next_sample_ += k;
+    counters_.samples += (uint64_t)npix * k;
+    samples -= k;
   }
-  launcher_.sync();
-  counters_.launched_items = launcher_.launched_items() - launched_base_;
-  ++passes_;
-  ++next_sample_;
-  counters_.samples += npix;
 }
 
-void PathTracer::run_pixels(uint32_t first, uint32_t count) {
-  const uint32_t end = first + count;
+void PathTracer::run_pixels(uint32_t first, uint32_t count, uint32_t samples) {
+  if (samples > 1 && (uint64_t)count * samples > pool_.size)
+    throw std::logic_error("PathTracer: a run of several samples per pixel must fit in the pool");
+  const uint32_t paths = count * samples;  // pixel first + p / samples, sample p % samples
   // The pool is empty between runs: every slot on the free stack, in order.
   device_.write(pool_.free_queue, free_stack_.data(), free_stack_.size() * sizeof(cl_int), "the free slot stack");
   // A run that fits in the pool runs without regeneration, and its paths go to the film at
-  // its end, in slot order = pixel order (the film swept in memory order); otherwise the
-  // paths that ended are added every bounce, before their slots take new camera rays.
-  const bool whole_pass = count <= pool_.size;
+  // its end, in slot order = pixel order, then sample order (the film swept in memory
+  // order); otherwise the paths that ended are added every bounce, before their slots take
+  // new camera rays.
+  const bool whole_pass = paths <= pool_.size;
   uint32_t free_top = (uint32_t)pool_.size;  // slots on the free stack
   uint32_t recycled = 0;    // slots of the paths that ended last bounce (finished queue)
-  uint32_t next_pixel = first;  // the first pixel of this run not started yet
+  uint32_t next_path = 0;   // the first path of this run not started yet
   uint32_t live = 0;        // paths going on into this bounce
   int parity = 0;
   for (;;) {
@@ -185,7 +203,7 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count) {
       free_top += recycled;
       reuse = 0;
     }
-    const uint32_t gen = std::min(reuse + free_top, end - next_pixel);
+    const uint32_t gen = std::min(reuse + free_top, paths - next_path);
     const uint32_t rays = live + gen;
     std::fill(control_.begin(), control_.end(), 0);
     control_[QUEUE_RAY] = (cl_int)rays;
@@ -193,8 +211,9 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count) {
     control_[QUEUE_FREE] = (cl_int)free_top;
     control_[QUEUE_RECYCLED] = (cl_int)reuse;
     control_[QUEUE_GEN_COUNT] = (cl_int)gen;
-    control_[QUEUE_GEN_PIXEL] = (cl_int)next_pixel;
+    control_[QUEUE_GEN_PIXEL] = (cl_int)(first + next_path / samples);  // (next_path is 0 unless samples is 1)
     control_[QUEUE_GEN_SAMPLE] = (cl_int)next_sample_;
+    control_[QUEUE_GEN_SAMPLES] = (cl_int)samples;
     const uint32_t accumulate = whole_pass ? (rays == 0 ? count : 0) : recycled;
     control_[QUEUE_ACCUMULATE] = (cl_int)accumulate;
     control_[QUEUE_ACCUMULATE_SLOTS] = whole_pass ? 1 : 0;
@@ -202,7 +221,7 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count) {
     // paths that ended go to the film (their slots are generate's first)
     accumulate_.launch(launcher_, accumulate);
     if (accumulate_fluo_.built()) accumulate_fluo_.launch(launcher_, accumulate);
-    counters_.working_items += accumulate;
+    counters_.working_items += whole_pass ? (uint64_t)accumulate * samples : accumulate;
     if (rays == 0) break;
     if (!fused_) generate_.launch(launcher_, gen);  // (the path kernel starts its new paths itself)
     if (gen < reuse) {  // the finished slots generate did not take go onto the free stack
@@ -243,7 +262,7 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count) {
     counters_.occupancy_sum += (double)rays / pool_.size;
     live = (uint32_t)counts_[QUEUE_NEXT];
     recycled = whole_pass ? 0 : (uint32_t)counts_[QUEUE_FINISHED];
-    next_pixel += gen;
+    next_path += gen;
     parity ^= 1;
   }
 }

@@ -51,6 +51,8 @@ struct RenderSettings {
   BandLayout bands;         // film bands
   size_t local_size = 0;    // OpenCL work-group size; 0 = 64
   size_t max_pool = 0;      // path slots at most; 0 = the device's default (2^15 on CPUs, 2^18 else)
+  uint32_t samples_per_run = 0;  // samples of a pixel a chunk draws together; 0 = kSamplesPerRun
+                                 // (1 with regeneration or fluorescent paths, whatever is asked)
   bool stokes = false;       // record S0..S3 (four Mueller rows per polarised path)
   bool depolarised_return = true;  // diffuse returns a polarised path to the plain state
                                    // (1 row only; false keeps it polarised, to measure it)
@@ -80,6 +82,10 @@ struct RenderCounters {
   uint64_t rays() const { return camera_rays + bounce_rays + shadow_rays; }
 };
 
+// Samples of a pixel a CPU chunk draws at most (PathTracer::samples_per_run): measured on
+// the gold sphere with Stokes output, docs/performance.md.
+constexpr uint32_t kSamplesPerRun = 8;
+
 // The kernel configuration a scene and settings need (which path states run).
 KernelConfig kernel_config_for(const RenderSettings& settings, const SceneBuffers& scene);
 
@@ -91,7 +97,18 @@ class PathTracer {
              DeviceFilm& film);
 
   // Adds one sample per pixel to the film.
-  void render_pass();
+  void render_pass() { render_samples(1); }
+  // Adds `count` samples per pixel (indices next_sample() .. + count − 1), at most
+  // samples_per_run() of them in each pixel's run: with chunks, a chunk then holds a pixel's
+  // samples in consecutive slots and accumulates them one after another while the pixel's
+  // part of the film is in the core's cache. The film is the same bit for bit as from
+  // `count` passes.
+  void render_samples(uint32_t count);
+  // How many samples of a pixel a chunk draws at most: RenderSettings::samples_per_run
+  // (kSamplesPerRun by default) with chunks (CPU devices) unless fluorescent paths run
+  // (their second accumulate kernel takes paths in queue order, so one pixel's samples must
+  // be in different launches), else 1.
+  uint32_t samples_per_run() const { return samples_per_run_; }
   uint32_t samples_per_pixel() const { return passes_; }
   // The sample index (within each pixel) of the next pass: 0 at first, then one more after
   // every pass. A shard or a device of several starts elsewhere; the random path of a
@@ -111,7 +128,9 @@ class PathTracer {
   const KernelConfig& config() const { return config_; }
 
  private:
-  void run_pixels(uint32_t first, uint32_t count);  // one sample for each of these pixels
+  // `samples` samples (next_sample_ ..) for each of these pixels; more than one only when
+  // count × samples fits in the pool
+  void run_pixels(uint32_t first, uint32_t count, uint32_t samples);
   void write_control();
   void read_counts();
 
@@ -128,6 +147,7 @@ class PathTracer {
   std::vector<cl_int> control_, counts_;  // the counter block as written / as read
   std::vector<cl_int> free_stack_;        // the free slot stack of a pass's start
   bool chunked_ = false;
+  uint32_t samples_per_run_ = 1;
   double build_ms_ = 0.0;
   uint64_t launched_base_ = 0;  // launcher_.launched_items() after the warm-up
   uint32_t passes_ = 0;

@@ -93,18 +93,34 @@ MultiDeviceRenderer::MultiDeviceRenderer(const std::vector<DeviceInfo>& devices,
 
 MultiDeviceRenderer::~MultiDeviceRenderer() = default;
 
+namespace {
+struct Batch {  // sample indices first .. first + count − 1
+  uint32_t first = 0, count = 0;
+};
+}  // namespace
+
 void MultiDeviceRenderer::render(uint32_t first, uint32_t count, const Hooks& hooks) {
   std::mutex m;
   std::vector<uint32_t> todo;  // sample indices to draw, the last first
   for (uint32_t k = count; k > 0; --k) todo.push_back(first + k - 1);
   std::atomic<uint32_t> done{samples_per_pixel()};
   bool stopped = false;
-  auto take = [&](uint32_t* sample) {
+  // A device takes the lowest sample indices not taken yet: consecutive ones, at most its
+  // samples_per_run and at most its share of what is left (so that every device gets work
+  // while there is some).
+  size_t sharing = 1;  // devices in use
+  auto take = [&](size_t device, Batch* b) {
     std::lock_guard<std::mutex> lock(m);
     if (!stopped && hooks.stop && done.load() > 0 && hooks.stop()) stopped = true;
     if (stopped || todo.empty()) return false;
-    *sample = todo.back();
-    todo.pop_back();
+    const uint32_t most = std::max<uint32_t>(
+        1, std::min<uint32_t>(slots_[device]->renderer->samples_per_run(), (uint32_t)(todo.size() / sharing)));
+    b->first = todo.back();
+    b->count = 0;
+    while (b->count < most && !todo.empty() && todo.back() == b->first + b->count) {
+      todo.pop_back();
+      ++b->count;
+    }
     return true;
   };
   std::exception_ptr last_error;
@@ -120,35 +136,38 @@ void MultiDeviceRenderer::render(uint32_t first, uint32_t count, const Hooks& ho
       std::lock_guard<std::mutex> lock(m);
       if (stopped || todo.empty()) return;
     }
-    // every device starts with one index, in the order given
-    std::vector<uint32_t> start(active.size());
+    // every device starts with its first indices, in the order given
+    sharing = active.size();
+    std::vector<Batch> start(active.size());
     std::vector<bool> has_start(active.size());
-    for (size_t a = 0; a < active.size(); ++a) has_start[a] = take(&start[a]);
+    for (size_t a = 0; a < active.size(); ++a) has_start[a] = take(active[a], &start[a]);
     for_each_parallel(active.size(), [&](size_t a) {
       Slot& s = *slots_[active[a]];
-      uint32_t sample = start[a];
+      Batch batch = start[a];
       bool have = has_start[a];
       try {
         while (have) {
-          if (hooks.before_pass) hooks.before_pass(active[a], sample);
-          s.renderer->render_sample(sample);
+          if (hooks.before_pass)
+            for (uint32_t j = 0; j < batch.count; ++j) hooks.before_pass(active[a], batch.first + j);
+          s.renderer->render_samples(batch.first, batch.count);
           {
             std::lock_guard<std::mutex> lock(m);
-            s.samples.push_back(sample);
-            const uint32_t n = ++done;
-            if (hooks.progress) hooks.progress(n);
+            for (uint32_t j = 0; j < batch.count; ++j) s.samples.push_back(batch.first + j);
+            done += batch.count;
+            if (hooks.progress) hooks.progress(done.load());
           }
-          have = take(&sample);
+          have = take(active[a], &batch);
         }
       } catch (...) {
         // the device's film may hold part of a pass: dropped, and every sample it held
-        // (and the one it was drawing) drawn again by the others
+        // (and the ones it was drawing) drawn again by the others
         std::lock_guard<std::mutex> lock(m);
         s.failed = true;
         last_error = std::current_exception();
         warnings_.push_back("device " + std::to_string(s.info.index) + " '" + s.info.name +
                             "' failed: " + what_of(last_error) + "; its samples were drawn on the other devices");
-        todo.push_back(sample);
+        if (have)
+          for (uint32_t j = 0; j < batch.count; ++j) todo.push_back(batch.first + j);
         for (uint32_t x : s.samples) todo.push_back(x);
         done -= (uint32_t)s.samples.size();
         s.samples.clear();

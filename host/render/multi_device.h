@@ -1,8 +1,10 @@
 #pragma once
 // One image on several OpenCL devices in one process (stokes render --device all|0,2;
-// docs/scaling.md). Every device renders whole passes — one sample index for every pixel —
-// on its own film; a device that finishes a pass takes the next sample index not yet
-// taken, so faster devices take more (dynamic, no speed to measure or guess). The films are
+// docs/scaling.md). Every device renders whole passes — sample indices for every pixel —
+// on its own film; a device that finishes its passes takes the next sample indices not yet
+// taken (a few consecutive ones at a time where its Renderer draws several samples per
+// pixel in a run: CPU devices), so faster devices take more (dynamic, no speed to measure
+// or guess). The films are
 // combined on the host weighted by their samples. Sample s of pixel p is the same random
 // path whichever device draws it (kernels/rng.h), so the image equals the one-device image
 // for the seed within float rounding.

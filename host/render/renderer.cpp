@@ -26,9 +26,9 @@ void Renderer::init(ComputeDevice& device, const Scene& scene, const Bvh& bvh) {
 
 void Renderer::render_pass() { tracer_->render_pass(); }
 
-void Renderer::render_sample(uint32_t sample) {
-  tracer_->set_next_sample(sample);
-  tracer_->render_pass();
+void Renderer::render_samples(uint32_t first, uint32_t count) {
+  tracer_->set_next_sample(first);
+  tracer_->render_samples(count);
 }
 
 }  // namespace stokes

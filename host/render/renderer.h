@@ -31,7 +31,11 @@ class Renderer {
   // One more sample per pixel, the pixel samples of index `sample` (the random paths are
   // those of that index wherever it is drawn: shards, devices); the next render_pass()
   // draws sample + 1.
-  void render_sample(uint32_t sample);
+  void render_sample(uint32_t sample) { render_samples(sample, 1); }
+  // The pixel samples of index first .. first + count − 1 (the film the same bit for bit as
+  // from render_sample of each in turn; PathTracer::samples_per_run of them at a time).
+  void render_samples(uint32_t first, uint32_t count);
+  uint32_t samples_per_run() const { return tracer_->samples_per_run(); }
   uint32_t samples_per_pixel() const { return tracer_->samples_per_pixel(); }
 
   // The film so far (averaged); with Stokes output `layers` receives S1..S3.

@@ -165,14 +165,19 @@ enum {
   QUEUE_FREE,              /* control: slots on the free stack before generate */
   QUEUE_RECYCLED,          /* control: the paths that ended last bounce, whose slots
                               (finished_queue[0 .. RECYCLED)) generate takes first */
-  QUEUE_ACCUMULATE,        /* control: paths accumulate adds to the film: the RECYCLED
-                              ones, or (a pass that fits the pool, at its end) slots
-                              0 .. ACCUMULATE − 1 in slot order, which is pixel order */
+  QUEUE_ACCUMULATE,        /* control: what accumulate adds to the film: the RECYCLED
+                              paths, or (a run that fits the pool, at its end) the pixels
+                              0 .. ACCUMULATE − 1 of the run, each from its GEN_SAMPLES
+                              consecutive slots (p·GEN_SAMPLES + j), in slot order, which
+                              is pixel order and then sample order */
   QUEUE_ACCUMULATE_SLOTS,  /* control: 1 = accumulate reads slots directly, 0 = the
                               finished queue */
   QUEUE_GEN_COUNT,         /* control: camera rays generate starts this bounce */
-  QUEUE_GEN_PIXEL,         /* control: the pixel of the first of them (then one per pixel) */
-  QUEUE_GEN_SAMPLE,        /* control: their sample index within the pixel (the pass) */
+  QUEUE_GEN_PIXEL,         /* control: the pixel of the first of them */
+  QUEUE_GEN_SAMPLE,        /* control: the sample index within the pixel of the first */
+  QUEUE_GEN_SAMPLES,       /* control: samples per pixel started together: the g-th camera
+                              ray is pixel GEN_PIXEL + g / GEN_SAMPLES, sample GEN_SAMPLE +
+                              g % GEN_SAMPLES (1 with regeneration) */
   QUEUE_SHADE,             /* first of the shade counters, QUEUE_SHADE + SHADE_* */
   QUEUE_STATE = QUEUE_SHADE + QUEUE_SHADE_COUNT, /* path-state statistics (sort, with
                               -D STOKES_STATE_STATS=1): + (POLARISED ? 1 : 0) + (FLUORESCENT ? 2 : 0) */
