@@ -87,9 +87,12 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
     for (int i = 0; i < 4; ++i) total += (double)(c.state_paths[i] - c0.state_paths[i]);
     for (int i = 0; i < 4; ++i) states[names[i]] = total > 0 ? (c.state_paths[i] - c0.state_paths[i]) / total : 0.0;
   }
-  static const char* shade_names[QUEUE_SHADE_COUNT] = {"diffuse", "conductor", "dielectric", "sheet",
-                                                       "pol_conductor", "pol_dielectric", "pol_diffuse",
-                                                       "fluorescent"};
+  // each shade family by its kernel's name without "shade_" (STOKES_SHADE_QUEUES)
+  static const char* shade_names[QUEUE_SHADE_COUNT] = {
+#define STOKES_SHADE_NAME_(id, kernel, file, when, vertex, family) #kernel + 6,
+      STOKES_SHADE_QUEUES(STOKES_SHADE_NAME_)
+#undef STOKES_SHADE_NAME_
+  };
   for (int f = 0; f < QUEUE_SHADE_COUNT; ++f)
     if (c.shade_paths[f] > c0.shade_paths[f])
       shade[shade_names[f]] = (double)(c.shade_paths[f] - c0.shade_paths[f]) / samples;
