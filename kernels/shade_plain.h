@@ -95,4 +95,6 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   return 1;
 }
 
+#include "plastic_shade.h" /* the plastic family's vertex (SHADE_PLASTIC) */
+
 #endif

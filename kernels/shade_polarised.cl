@@ -7,6 +7,7 @@
 SHADE_QUEUE_KERNEL(shade_pol_conductor, shade_pol_vertex, MATERIAL_CONDUCTOR, SHADE_POL_CONDUCTOR)
 SHADE_QUEUE_KERNEL(shade_pol_dielectric, shade_pol_vertex, MATERIAL_DIELECTRIC, SHADE_POL_DIELECTRIC)
 SHADE_QUEUE_KERNEL(shade_pol_diffuse, shade_pol_vertex, MATERIAL_DIFFUSE, SHADE_POL_DIFFUSE)
+SHADE_QUEUE_KERNEL(shade_pol_plastic, plastic_pol_vertex, MATERIAL_PLASTIC, SHADE_POL_PLASTIC)
 #endif
 
 SHADE_QUEUE_KERNEL(shade_sheet, sheet_vertex, 0, SHADE_SHEET)

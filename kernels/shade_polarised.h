@@ -282,4 +282,6 @@ inline int sheet_vertex(const int family /* unused: sheets are one family */, in
   return 1;
 }
 
+#include "plastic_polarised.h" /* the plastic family's vertex (SHADE_POL_PLASTIC), after rows_load */
+
 #endif

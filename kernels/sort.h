@@ -91,6 +91,8 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
         queue = SHADE_POL_DIFFUSE; /* four rows cannot fold into one throughput */
       }
     }
+  } else if (m.type == MATERIAL_PLASTIC) { /* polarising, like the dielectric */
+    queue = STOKES_POLARISATION ? SHADE_POL_PLASTIC : SHADE_PLASTIC;
   } else if (STOKES_POLARISATION) {
     queue = m.type == MATERIAL_CONDUCTOR ? SHADE_POL_CONDUCTOR : SHADE_POL_DIELECTRIC;
   } else {

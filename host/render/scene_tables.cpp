@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "render/fluorescence_tables.h"
+#include "render/plastic_tables.h"
 #include "spectra/colour.h"
 
 namespace stokes {
@@ -72,6 +73,21 @@ SceneTables build_scene_tables(const Scene& scene) {
         d.reflectance = add_spectrum(t.spectra, m.reradiation->reflectance());
         t.has_fluorescent = true;
         break;
+      case MaterialType::kPlastic: {
+        d.type = MATERIAL_PLASTIC;
+        d.reflectance = add_spectrum(t.spectra, m.reflectance);
+        d.ior = (float)m.ior;
+        d.plastic_specular = (float)m.specular;
+        const PlasticCoating c = plastic_coating(m.ior, m.roughness, SPECTRUM_SAMPLES);
+        d.plastic_fdr = (float)c.fdr;
+        d.plastic_albedo = SPECTRUM_NONE;
+        if (!c.albedo.empty()) {  // E(μ) as a table row, sample i at μ = i / (SPECTRUM_SAMPLES − 1)
+          d.plastic_albedo = (int)(t.spectra.size() / SPECTRUM_SAMPLES);
+          for (double e : c.albedo) t.spectra.push_back((float)e);
+        }
+        t.has_polarising = true;
+        break;
+      }
       case MaterialType::kPolarizer:
       case MaterialType::kRetarder:
       case MaterialType::kRotator:

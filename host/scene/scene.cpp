@@ -13,6 +13,7 @@ const char* material_type_name(MaterialType t) {
     case MaterialType::kRotator: return "rotator";
     case MaterialType::kFilter: return "filter";
     case MaterialType::kFluorescent: return "fluorescent";
+    case MaterialType::kPlastic: return "plastic";
   }
   return "unknown";
 }

@@ -33,6 +33,9 @@ enum class MaterialType : uint32_t {
   // Lambertian in both lobes, with fluorescent re-radiation: `reradiation` (its diagonal,
   // the elastic reflectance, is also copied into `reflectance`).
   kFluorescent = 8,
+  // A smooth or GGX-rough dielectric coating (`ior`, `roughness`) over a Lambertian base
+  // (`reflectance`); `specular` scales the coating's reflection lobe (kernels/plastic.h).
+  kPlastic = 9,
 };
 const char* material_type_name(MaterialType t);
 
@@ -79,6 +82,10 @@ struct Material {
   // fluorescent: the re-radiation matrix, cleaned and energy-checked at load time
   // (spectra/reradiation.h); its warnings are copied into Scene::warnings
   std::shared_ptr<const ReradiationMatrix> reradiation;
+
+  // plastic: `reflectance` is the base's, `ior` (constant) and `roughness` the coating's;
+  // the coating's reflection lobe is scaled by `specular` in [0, 1]
+  double specular = 1.0;
 };
 
 // An optical element in front of the camera (STOKES_camera.filters, or --filter).

@@ -520,6 +520,19 @@ void parse_fluorescent(const Params& p, Material& m) {
   m.reradiation = std::make_shared<const ReradiationMatrix>(std::move(r));
 }
 
+// ---- plastic: a dielectric coating over a Lambertian base (kernels/plastic.h) ----------------
+void parse_plastic(const Params& p, Material& m) {
+  m.type = MaterialType::kPlastic;
+  m.reflectance = p.spectrum("reflectance", SpectrumRole::kReflectance, "the Lambertian base's reflectance");
+  m.ior = p.number("ior", 1.5);
+  if (m.ior < 1.0) p.fail("ior", "the coating's index must be >= 1 (the exterior is vacuum), got " + fmt(m.ior));
+  if (m.ior > kMaxIor) p.fail("ior", "must be at most 1e+06, got " + fmt(m.ior));
+  m.roughness = p.roughness();
+  m.specular = p.number("specular", 1.0);
+  if (m.specular < 0.0 || m.specular > 1.0)
+    p.fail("specular", "must lie in [0, 1] (the scale of the coating's reflection), got " + fmt(m.specular));
+}
+
 // Fails naming `prefix.key` for the first key of `obj` besides "type" that is not in `keys`.
 void check_keys(const json& obj, const JsonContext& ctx, const std::string& prefix, const std::string& type,
                 const std::vector<std::string>& keys) {
@@ -552,6 +565,7 @@ const std::vector<TypeEntry>& type_table() {
       {"fluorescent",
        {"donaldson", "excitation", "emission", "yield", "reflectance", "grid"},
        parse_fluorescent},
+      {"plastic", {"reflectance", "ior", "roughness", "specular"}, parse_plastic},
   };
   return table;
 }

@@ -147,7 +147,9 @@
   X(SHADE_POL_DIFFUSE, shade_pol_diffuse, "shade_polarised.cl", POLARISED_DIFFUSE, shade_pol_vertex,                 \
     MATERIAL_DIFFUSE)                                                                                               \
   X(SHADE_FLUORESCENT, shade_fluorescent, "shade_fluorescent.cl", FLUORESCENT, shade_fluorescent_vertex,              \
-    MATERIAL_FLUORESCENT)
+    MATERIAL_FLUORESCENT)                                                                                           \
+  X(SHADE_PLASTIC, shade_plastic, "shade.cl", PLAIN_FRESNEL, plastic_vertex, MATERIAL_PLASTIC) /* unpolarised */      \
+  X(SHADE_POL_PLASTIC, shade_pol_plastic, "shade_polarised.cl", POLARISED, plastic_pol_vertex, MATERIAL_PLASTIC)
 
 #define STOKES_SHADE_QUEUE_ID(id, kernel, file, when, vertex, family) id,
 enum { STOKES_SHADE_QUEUES(STOKES_SHADE_QUEUE_ID) QUEUE_SHADE_COUNT };

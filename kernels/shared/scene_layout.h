@@ -34,6 +34,10 @@
  * elastic lobe reflects `reflectance` (the matrix's diagonal), the fluorescent lobe moves
  * energy to longer wavelengths. With fluorescence off it is shaded as MATERIAL_DIFFUSE. */
 #define MATERIAL_FLUORESCENT 8
+/* A dielectric coating (ior, roughness) over a Lambertian base (reflectance): the coating's
+ * Fresnel reflection lobe scaled by plastic_specular, and the diffuse light that enters and
+ * leaves through the coating (kernels/plastic.h). Polarising, like the dielectric. */
+#define MATERIAL_PLASTIC 9
 
 #define MATERIAL_FLAG_TWO_SIDED 1u /* emits from both faces */
 #define MATERIAL_FLAG_SELLMEIER 2u /* dielectric ior from the Sellmeier coefficients */
@@ -66,7 +70,11 @@ typedef struct {
   int fluo_emission_count;
   int fluo_lobe_elastic;      /* spectrum rows: the expected contribution of each lobe at an */
   int fluo_lobe_fluorescent;  /* emission wavelength, for the choice between the lobes */
-  float pad3[3];
+  /* plastic (kernels/plastic.h; also ior, roughness, reflectance) */
+  float plastic_specular;     /* the scale of the coating's reflection lobe, [0, 1] */
+  float plastic_fdr;          /* the coating's internal diffuse reflectance Fdr */
+  int plastic_albedo;         /* spectrum row: rough coatings' reflection albedo E(μ), sample
+                                 i at μ = i / (SPECTRUM_SAMPLES − 1); SPECTRUM_NONE: smooth */
 } DeviceMaterial; /* 32 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
