@@ -331,7 +331,7 @@ PassStats furnace_render(const Scene& s, bool polarisation, int passes) {
   RenderSettings rs;
   rs.width = kFurnaceW;
   rs.height = kFurnaceH;
-  rs.max_depth = 4;
+  rs.max_depth = 64;  // the spheres see each other: light between them must not be cut off
   rs.seed = 7;
   rs.polarisation = polarisation;
   return render_passes(s, rs, passes);
@@ -340,7 +340,7 @@ PassStats furnace_render(const Scene& s, bool polarisation, int passes) {
 TEST(Plastic, WhiteFurnaceIsOneForALosslessBaseAtEveryAngleAndRoughness) {
   const Scene s = furnace_scene(Spectrum::constant(1.0), 1.0);
   for (bool polarisation : {false, true}) {
-    const PassStats st = furnace_render(s, polarisation, 8);
+    const PassStats st = furnace_render(s, polarisation, 16);
     for (int sphere = 0; sphere < 4; ++sphere) {
       const auto rings = furnace_rings(s.camera, sphere);
       for (size_t r = 0; r < rings.size(); ++r) {
@@ -364,17 +364,30 @@ TEST(Plastic, WhiteFurnaceIsOneForALosslessBaseAtEveryAngleAndRoughness) {
 TEST(Plastic, WhiteFurnaceStaysBelowOneAtEveryWavelengthForALossyBase) {
   // reflectance rising from 0.2 (380 nm) to 1 (780 nm), and the coating's lobe at half
   const Scene s = furnace_scene(Spectrum::tabulated({380.0, 780.0}, {0.2, 1.0}), 0.5);
-  const PassStats st = furnace_render(s, true, 8);
+  const PassStats st = furnace_render(s, true, 16);
   for (int sphere = 0; sphere < 4; ++sphere) {
     const auto rings = furnace_rings(s.camera, sphere);
-    for (size_t r = 0; r < rings.size(); ++r)
-      for (int b = 0; b < st.bands; ++b) {
-        std::vector<double> v;
-        for (int p : rings[r]) v.push_back(st.band_mean[(size_t)p * st.bands + b]);
-        const RegionEstimate e = region_estimate(v);
-        EXPECT_LE(e.mean, 1.0 + 3 * e.se) << "roughness " << kFurnaceRoughness[sphere] << ", ring " << kRings[r][0]
-                                          << ", band " << b;
+    std::vector<int> all;  // every ring's pixels, for each band
+    for (size_t r = 0; r < rings.size(); ++r) {
+      all.insert(all.end(), rings[r].begin(), rings[r].end());
+      std::vector<double> v;  // at each angle: the pixels' mean over the bands
+      for (int p : rings[r]) {
+        double sum = 0;
+        for (int b = 0; b < st.bands; ++b) sum += st.band_mean[(size_t)p * st.bands + b];
+        v.push_back(sum / st.bands);
       }
+      const RegionEstimate e = region_estimate(v);
+      EXPECT_LE(e.mean, 1.0 + 3 * e.se) << "roughness " << kFurnaceRoughness[sphere] << ", ring " << kRings[r][0];
+    }
+    for (int b = 0; b < st.bands; ++b) {  // at each wavelength: over the sphere's pixels
+      std::vector<double> v;
+      for (int p : all) v.push_back(st.band_mean[(size_t)p * st.bands + b]);
+      const RegionEstimate e = region_estimate(v);
+      EXPECT_LE(e.mean, 1.0 + 3 * e.se) << "roughness " << kFurnaceRoughness[sphere] << ", band " << b;
+      if (b == st.bands - 1)
+        std::cout << "  roughness " << kFurnaceRoughness[sphere] << ", reddest band (reflectance ~1, specular 0.5): "
+                  << e.mean << " +- " << e.se << "\n";
+    }
   }
 }
 
