@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -388,6 +389,35 @@ TEST(Plastic, WhiteFurnaceStaysBelowOneAtEveryWavelengthForALossyBase) {
         std::cout << "  roughness " << kFurnaceRoughness[sphere] << ", reddest band (reflectance ~1, specular 0.5): "
                   << e.mean << " +- " << e.se << "\n";
     }
+  }
+}
+
+// ---- the shade kernels and the path kernel -----------------------------------------------------
+// The separate stages (SHADE_PLASTIC / SHADE_POL_PLASTIC's kernels, the shadow queue: the GPU
+// default) and the path kernel (the CPU default) give the same image bit for bit, in the
+// plain family (polarisation off) and the polarised one with four Stokes rows.
+TEST(Plastic, ShadeKernelsAndPathKernelGiveTheSameImage) {
+  Scene s = sphere_scene(plastic(0.5, 0.2, 1.0));
+  add_box(s, {-3, -1.5f, -3}, {3, -1.0f, 3}, add_material(s, plastic(0.7, 0.0, 0.8)));
+  for (bool polarised : {false, true}) {
+    RenderSettings rs;
+    rs.width = rs.height = 24;
+    rs.seed = 4;
+    rs.polarisation = polarised;
+    rs.stokes = polarised;
+    std::vector<float> image[2];
+    for (StageFusion f : {StageFusion::kFused, StageFusion::kSeparate}) {
+      rs.fusion = f;
+      Renderer pt(test_device(), s, rs);
+      for (int p = 0; p < 2; ++p) pt.render_pass();
+      image[f == StageFusion::kFused] = pt.stokes_xyz();
+    }
+    ASSERT_EQ(image[0].size(), image[1].size());
+    double sum = 0;
+    for (float v : image[1]) sum += v;
+    EXPECT_GT(sum, 0.0);
+    EXPECT_EQ(0, std::memcmp(image[0].data(), image[1].data(), image[0].size() * sizeof(float)))
+        << (polarised ? "polarised" : "plain");
   }
 }
 
