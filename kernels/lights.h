@@ -1,7 +1,8 @@
 /* Light sampling for next-event estimation and the light pdfs MIS needs at emitter hits.
  * Lights are chosen with probability proportional to their power (pmf/cdf in each
  * DeviceLight, computed on the host). Area lights are sampled uniformly by area and
- * converted to solid angle; the environment uniformly over the sphere. */
+ * converted to solid angle; the constant environment uniformly over the sphere, an image
+ * environment from its image's distribution (environment.h). */
 #ifndef STOKES_LIGHTS_H
 #define STOKES_LIGHTS_H
 
@@ -9,6 +10,7 @@
 #include "spectral.h"
 #include "shared/path_state.h"
 #include "spectrum_table.h"
+#include "environment.h"
 
 #include "config.h"
 
@@ -21,6 +23,8 @@ typedef struct {
   SpectralLight Le; /* radiance (area, environment), or intensity/dist² resp. irradiance (delta) */
   int spectrum;     /* the light's spectrum row and the geometric factor of Le: */
   float scale;      /* Le(λ) = scale · spectrum(λ) at any wavelength (light_sample_at) */
+  int env_row;      /* an image environment's block row (environment.h), or -1; */
+  int texel;        /* then Le(λ) is pixel `texel`'s radiance */
 } LightSample;
 
 /* Index of the light chosen by u (binary search over the cdf). */
@@ -66,6 +70,8 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   if (L.pmf <= 0.0f) return 0;
   float scale = 1.0f;
   ls->delta = 1;
+  ls->env_row = -1;
+  ls->texel = -1;
   switch (L.type) {
     case LIGHT_TRIANGLE: {
       float3 p0, p1, p2;
@@ -111,6 +117,19 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
       ls->dist = INFINITY;
       ls->pdf = L.pmf;
       break;
+    case LIGHT_ENVIRONMENT_IMAGE: {
+      global const float* e = env_block(spectra, L.prim);
+      float pdf;
+      if (!env_sample(e, u1, u2, &ls->wi, &ls->texel, &pdf)) return 0;
+      ls->dist = INFINITY;
+      ls->pdf = L.pmf * pdf;
+      ls->delta = 0;
+      ls->env_row = L.prim;
+      ls->spectrum = SPECTRUM_NONE;
+      ls->scale = 1.0f;
+      vstoreN(env_radianceN(spectra, e, ls->texel, vloadN(0, lambda)), 0, ls->Le.v);
+      return 1;
+    }
     default: /* LIGHT_ENVIRONMENT */
       ls->wi = sample_uniform_sphere(u1, u2);
       ls->dist = INFINITY;
@@ -126,7 +145,24 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
 
 /* Le of a light sample at another wavelength (a fluorescent vertex's light-side batch). */
 inline float light_sample_at(const LightSample* ls, global const float* spectra, float lambda) {
+  if (ls->env_row >= 0) return env_radiance(spectra, env_block(spectra, ls->env_row), ls->texel, lambda);
   return ls->scale * spectrum_eval(spectra, ls->spectrum, lambda);
+}
+
+/* The light an escaping ray along d (unit) sees from the environment light `env`
+ * (constant or image) at the lanes' wavelengths, and the solid-angle pdf light sampling
+ * gives that direction (the choice of the light included), for MIS. */
+inline floatN light_environment_le(global const DeviceLight* env, global const float* spectra, float3 d,
+                                   floatN lambda, float* pdf) {
+  if (env->type == LIGHT_ENVIRONMENT_IMAGE) {
+    global const float* e = env_block(spectra, env->prim);
+    float p;
+    const int texel = env_lookup(e, d, &p);
+    *pdf = env->pmf * p;
+    return env_radianceN(spectra, e, texel, lambda);
+  }
+  *pdf = env->pmf * uniform_sphere_pdf();
+  return spectrum_evalN(spectra, env->spectrum, lambda);
 }
 
 /* Queues the shadow ray of a light sample taken from p (geometric normal ng on the side

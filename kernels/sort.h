@@ -34,6 +34,19 @@ STOKES_INLINE void add_emission(int path, uint flags, int row, float w, WAVEFRON
     for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
 }
 
+/* The environment's (unpolarised) light `le` reaching the path, as add_emission. */
+STOKES_INLINE void add_environment(int path, uint flags, floatN le, WAVEFRONT_PARAMS) {
+  if (!(flags & PATH_FLAG_POLARISED)) {
+    const size_t o = (size_t)path * STOKES_ROWS;
+    vstoreN(vloadN(o, path_radiance) + vloadN(path, path_beta) * le, o, path_radiance);
+    return;
+  }
+  float l[STOKES_NWL];
+  vstoreN(le, 0, l);
+  for (int c = 0; c < STOKES_ROWS; ++c)
+    for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
+}
+
 #define SORT_ENDED (-1) /* sort_queue: the path ended here */
 
 /* Sorts one path whose hit (`h`, also in hit[path]) is known: adds what it sees emitted and
@@ -52,9 +65,10 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
   if (prim == HIT_INVALID) return SORT_ENDED; /* not traced (extend.h): the path ends with what it has */
   if (prim < 0) {
     if (environment_light >= 0) {
-      const DeviceLight env = lights[environment_light];
-      const float w = unweighted ? 1.0f : power_heuristic(path_prev_pdf[path], env.pmf * uniform_sphere_pdf());
-      add_emission(path, flags, env.spectrum, w, WAVEFRONT_ARGS);
+      float env_pdf;
+      const floatN le = light_environment_le(lights + environment_light, spectra, d, vloadN(path, path_lambda), &env_pdf);
+      const float w = unweighted ? 1.0f : power_heuristic(path_prev_pdf[path], env_pdf);
+      add_environment(path, flags, w * le, WAVEFRONT_ARGS);
     }
     return SORT_ENDED;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "render/environment_tables.h"
 #include "render/fluorescence_tables.h"
 #include "spectra/colour.h"
 
@@ -175,6 +176,9 @@ SceneTables build_scene_tables(const Scene& scene) {
     DeviceLight l{};
     l.type = LIGHT_ENVIRONMENT;
     l.spectrum = add_spectrum(t.spectra, *scene.environment);
+    if (scene.environment_image)  // render/environment_tables.h; *scene.environment is its mean
+      l = add_environment_image(*scene.environment_image, add_spectrum(t.spectra, named_spectrum("D65")), l.spectrum,
+                                t.spectra);
     t.environment_light = (int)t.lights.size();
     t.lights.push_back(l);
     power.push_back(4.0 * kPi * kPi * R * R * table_integral(t.spectra, l.spectrum));

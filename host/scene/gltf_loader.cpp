@@ -18,6 +18,7 @@
 
 #include "common/error.h"
 #include "common/input_file.h"
+#include "scene/environment_image.h"
 #include "scene/stokes_material.h"
 #include "scene/stokes_sensor.h"
 #include "scene/tinygltf_config.h"
@@ -1102,7 +1103,13 @@ class Loader {
     const json exts = parse_ext(model_.extensions_json_string);
     if (!exts.contains("STOKES_environment")) return;
     JsonContext ctx{file_, "", base_dir_, nullptr, &scene_.input_files};
-    scene_.environment = parse_stokes_environment(exts["STOKES_environment"], ctx);
+    const json& env = exts["STOKES_environment"];
+    if (env.is_object() && env.contains("image")) {  // scene/environment_image.h
+      scene_.environment_image = parse_environment_image(env, ctx);
+      scene_.environment = scene_.environment_image->mean;
+      return;
+    }
+    scene_.environment = parse_stokes_environment(env, ctx);
   }
 
   // ---- nodes -------------------------------------------------------------------------------

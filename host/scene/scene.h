@@ -18,6 +18,8 @@
 
 namespace stokes {
 
+struct EnvironmentImage;  // scene/environment_image.h
+
 // Material types of the STOKES_material extension (docs/scene-format.md). Core glTF
 // materials are mapped onto these too (see MaterialType mapping in the loader).
 enum class MaterialType : uint32_t {
@@ -194,6 +196,9 @@ struct Scene {
 
   // STOKES_environment at the scene root: constant radiance from every direction.
   std::optional<Spectrum> environment;
+  // ... or an equirectangular image (scene/environment_image.h); `environment` is then its
+  // solid-angle mean radiance (for reports and the light's power).
+  std::shared_ptr<const EnvironmentImage> environment_image;
 
   // Things the loader read but ignored or repaired (unsupported primitive modes, textures,
   // extensions ...), one sentence each; the library never prints, the caller may.

@@ -74,6 +74,8 @@ typedef struct {
 #define LIGHT_SPOT 2        /* point with a cone (glTF KHR_lights_punctual falloff) */
 #define LIGHT_DIRECTIONAL 3 /* irradiance W·m⁻²·nm⁻¹ from direction -dir */
 #define LIGHT_ENVIRONMENT 4 /* constant radiance from every direction */
+#define LIGHT_ENVIRONMENT_IMAGE 5 /* an equirectangular image (kernels/environment.h): its block
+                                     in the spectrum table starts at row `prim` */
 
 typedef struct {
   unsigned int type;  /* LIGHT_* */
@@ -96,7 +98,8 @@ typedef struct {
  *   bvh_nodes, bvh_packs  the 8-wide BVH (shared/bvh_layout.h)
  *   positions, normals    float4 per vertex (w = 1, resp. 0); texcoords float2 per vertex
  *   triangles             v0, v1, v2, material
- *   materials, spectra    DeviceMaterial table; the spectrum table (SPECTRUM_SAMPLES per row)
+ *   materials, spectra    DeviceMaterial table; the spectrum table (SPECTRUM_SAMPLES per row;
+ *                         an image environment's block takes whole rows of it, environment.h)
  *   lights, light_count   DeviceLight table (pmf ∝ power)
  *   prim_light            per triangle: its light, or -1
  *   environment_light     the environment's light index, or -1
