@@ -136,4 +136,27 @@ inline float env_radiance(global const float* spectra, global const float* e, in
   return bands == 1 ? v[0] : mix(v[i], v[i + 1], x - (float)i);
 }
 
+/* The polarised sky (LIGHT_ENVIRONMENT_SKY, host/scene/environment_image.h SkyModel): its
+ * block is an image's without pixels; header [7] the sky's spectrum row (its radiance at
+ * γ = 0), [8..10] the direction toward the sun, [11] δ_max, [12] cos of the sun's angular
+ * radius, [13] the sun's light index or -1. Returns (1 + cos²γ)/2 above the horizon (0
+ * below) and sets the degree of linear polarisation δ_max sin²γ / (1 + cos²γ) and the
+ * E-vector, ⊥ the plane of the sun, the observer and the sky point (0 where that plane is
+ * not defined, at the sun and opposite it, where the DoLP is 0). */
+inline float sky_value(global const float* e, float3 d, float* dolp, float3* evec) {
+  *dolp = 0.0f;
+  *evec = (float3)(0.0f);
+  if (!(d.y > 0.0f)) return 0.0f;
+  const float3 sun = (float3)(e[8], e[9], e[10]);
+  const float c = clamp(dot(d, sun), -1.0f, 1.0f);
+  const float c2 = c * c;
+  const float3 n = cross(sun, d);
+  const float len = length(n);
+  if (len > 1e-6f) {
+    *evec = n / len;
+    *dolp = e[11] * (1.0f - c2) / (1.0f + c2);
+  }
+  return 0.5f * (1.0f + c2);
+}
+
 #endif

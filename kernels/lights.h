@@ -130,6 +130,35 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
       vstoreN(env_radianceN(spectra, e, ls->texel, vloadN(0, lambda)), 0, ls->Le.v);
       return 1;
     }
+    case LIGHT_ENVIRONMENT_SKY: { /* the tabulated distribution, the analytic sky */
+      global const float* e = env_block(spectra, L.prim);
+      float pdf, dolp;
+      float3 evec;
+      int texel;
+      if (!env_sample(e, u1, u2, &ls->wi, &texel, &pdf)) return 0;
+      scale = sky_value(e, ls->wi, &dolp, &evec);
+      if (!(scale > 0.0f)) return 0;
+      ls->dist = INFINITY;
+      ls->pdf = L.pmf * pdf;
+      ls->delta = 0;
+      ls->spectrum = (int)e[7];
+      ls->scale = scale;
+      vstoreN(scale * spectrum_evalN(spectra, ls->spectrum, vloadN(0, lambda)), 0, ls->Le.v);
+      return 1;
+    }
+    case LIGHT_SUN: { /* uniform in the cone of the disc; area = its 1 − cos(radius) */
+      const float3 a = (float3)(L.dir[0], L.dir[1], L.dir[2]);
+      const float cos_t = 1.0f - u1 * L.area;
+      const float sin_t = sqrt(fmax(0.0f, 1.0f - cos_t * cos_t));
+      const float3 t = normalize(fabs(a.x) > 0.5f ? cross(a, (float3)(0.0f, 1.0f, 0.0f)) : cross(a, (float3)(1.0f, 0.0f, 0.0f)));
+      const float3 b = cross(a, t);
+      const float phi = 2.0f * 3.14159265358979f * u2;
+      ls->wi = normalize(cos_t * a + sin_t * (cos(phi) * t + sin(phi) * b));
+      ls->dist = INFINITY;
+      ls->pdf = L.pmf / (2.0f * 3.14159265358979f * L.area);
+      ls->delta = 0;
+      break;
+    }
     default: /* LIGHT_ENVIRONMENT */
       ls->wi = sample_uniform_sphere(u1, u2);
       ls->dist = INFINITY;
@@ -150,19 +179,38 @@ inline float light_sample_at(const LightSample* ls, global const float* spectra,
 }
 
 /* The light an escaping ray along d (unit) sees from the environment light `env`
- * (constant or image) at the lanes' wavelengths, and the solid-angle pdf light sampling
- * gives that direction (the choice of the light included), for MIS. */
+ * (constant, image or sky) at the lanes' wavelengths, and the solid-angle pdf light
+ * sampling gives that direction (the choice of the light included), for MIS. A sky also
+ * sets its DoLP and E-vector there (sky_value); the others leave *dolp 0. */
 inline floatN light_environment_le(global const DeviceLight* env, global const float* spectra, float3 d,
-                                   floatN lambda, float* pdf) {
-  if (env->type == LIGHT_ENVIRONMENT_IMAGE) {
+                                   floatN lambda, float* pdf, float* dolp, float3* evec) {
+  *dolp = 0.0f;
+  *evec = (float3)(0.0f);
+  if (env->type == LIGHT_ENVIRONMENT_IMAGE || env->type == LIGHT_ENVIRONMENT_SKY) {
     global const float* e = env_block(spectra, env->prim);
     float p;
     const int texel = env_lookup(e, d, &p);
     *pdf = env->pmf * p;
+    if (env->type == LIGHT_ENVIRONMENT_SKY) return sky_value(e, d, dolp, evec) * spectrum_evalN(spectra, (int)e[7], lambda);
     return env_radianceN(spectra, e, texel, lambda);
   }
   *pdf = env->pmf * uniform_sphere_pdf();
   return spectrum_evalN(spectra, env->spectrum, lambda);
+}
+
+/* A sky's sun disc seen along d (unit): its radiance (0 outside the disc or without a sun)
+ * and the pdf light sampling gives that direction. */
+inline floatN light_sun_le(global const DeviceLight* lights, global const DeviceLight* env, global const float* spectra,
+                           float3 d, floatN lambda, float* pdf) {
+  *pdf = 0.0f;
+  if (env->type != LIGHT_ENVIRONMENT_SKY) return (floatN)(0.0f);
+  const int si = (int)env_block(spectra, env->prim)[13];
+  if (si < 0) return (floatN)(0.0f);
+  global const DeviceLight* sun = lights + si;
+  const float3 a = (float3)(sun->dir[0], sun->dir[1], sun->dir[2]);
+  if (!(1.0f - dot(d, a) <= sun->area)) return (floatN)(0.0f);
+  *pdf = sun->pmf / (2.0f * 3.14159265358979f * sun->area);
+  return spectrum_evalN(spectra, sun->spectrum, lambda);
 }
 
 /* Queues the shadow ray of a light sample taken from p (geometric normal ng on the side

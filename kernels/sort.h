@@ -47,6 +47,35 @@ STOKES_INLINE void add_environment(int path, uint flags, floatN le, WAVEFRONT_PA
     for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
 }
 
+/* Partially linearly polarised light `le` (DoLP `dolp`, E-vector `evec` ⊥ d) and
+ * unpolarised light `le_unpol` reaching the path along d (toward the light): a polarised
+ * path takes each sensor row times the Stokes vector in its frame (x = path_frame made ⊥
+ * d, y = (−d) × x: the observer looking toward the source, docs/conventions.md), a plain
+ * one S0 only (its rows are β e0: every camera path starts polarised where the sky is
+ * polarised, and a plain path is one a diffuse vertex depolarised). */
+STOKES_INLINE void add_environment_polarised(int path, uint flags, float3 d, floatN le, float dolp, float3 evec,
+                                             floatN le_unpol, WAVEFRONT_PARAMS) {
+#if STOKES_POLARISATION
+  if ((flags & PATH_FLAG_POLARISED) && dolp > 0.0f) {
+    const float3 f = path_frame[path].xyz;
+    const float3 x = normalize(f - dot(f, d) * d);
+    const float3 y = cross(-d, x);
+    const float psi = atan2(dot(evec, y), dot(evec, x));
+    const float q = dolp * cos(2.0f * psi), u = dolp * sin(2.0f * psi);
+    float l[STOKES_NWL], l0[STOKES_NWL];
+    vstoreN(le, 0, l);
+    vstoreN(le + le_unpol, 0, l0);
+    for (int c = 0; c < STOKES_ROWS; ++c)
+      for (int k = 0; k < STOKES_NWL; ++k) {
+        const float4 r = path_row[COMP(c, k, path)];
+        path_radiance[COMP(c, k, path)] += r.x * l0[k] + (r.y * q + r.z * u) * l[k];
+      }
+    return;
+  }
+#endif
+  add_environment(path, flags, le + le_unpol, WAVEFRONT_ARGS);
+}
+
 #define SORT_ENDED (-1) /* sort_queue: the path ended here */
 
 /* Sorts one path whose hit (`h`, also in hit[path]) is known: adds what it sees emitted and
@@ -65,10 +94,19 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
   if (prim == HIT_INVALID) return SORT_ENDED; /* not traced (extend.h): the path ends with what it has */
   if (prim < 0) {
     if (environment_light >= 0) {
-      float env_pdf;
-      const floatN le = light_environment_le(lights + environment_light, spectra, d, vloadN(path, path_lambda), &env_pdf);
+      float env_pdf, sun_pdf, dolp;
+      float3 evec;
+      const floatN lambda = vloadN(path, path_lambda);
+      global const DeviceLight* env = lights + environment_light;
+      const floatN le = light_environment_le(env, spectra, d, lambda, &env_pdf, &dolp, &evec);
       const float w = unweighted ? 1.0f : power_heuristic(path_prev_pdf[path], env_pdf);
-      add_environment(path, flags, w * le, WAVEFRONT_ARGS);
+      if (env->type != LIGHT_ENVIRONMENT_SKY) {
+        add_environment(path, flags, w * le, WAVEFRONT_ARGS);
+      } else { /* the sky (polarised) and its sun (unpolarised) */
+        const floatN sun = light_sun_le(lights, env, spectra, d, lambda, &sun_pdf);
+        const float ws = unweighted || !(sun_pdf > 0.0f) ? 1.0f : power_heuristic(path_prev_pdf[path], sun_pdf);
+        add_environment_polarised(path, flags, d, w * le, dolp, evec, ws * sun, WAVEFRONT_ARGS);
+      }
     }
     return SORT_ENDED;
   }

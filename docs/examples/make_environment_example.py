@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes docs/examples/environment_image.gltf and the tiny equirectangular image it is lit
-by, docs/examples/environment_sky.hdr (Python stdlib only; docs/scene-format.md,
+by, docs/examples/environment_sky.hdr, and docs/examples/environment_sky.gltf, the same
+stage under the polarised Rayleigh sky (Python stdlib only; docs/scene-format.md,
 "STOKES_environment").
 
     python3 docs/examples/make_environment_example.py
@@ -125,6 +126,13 @@ def main():
                      "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}],
     }
     with open(os.path.join(HERE, "environment_image.gltf"), "w") as f:
+        json.dump(gltf, f, indent=1)
+        f.write("\n")
+    # the same stage under the polarised Rayleigh sky, the sun low in the west (+X)
+    gltf["extensions"] = {"STOKES_environment": {"sky": {"sun_direction": [1, 0.5, -0.3], "dolp_max": 0.8,
+                                                         "radiance": 0.3, "sun_radiance": 3e4}}}
+    gltf["asset"]["generator"] += " (sky)"
+    with open(os.path.join(HERE, "environment_sky.gltf"), "w") as f:
         json.dump(gltf, f, indent=1)
         f.write("\n")
 

@@ -27,10 +27,37 @@ std::vector<double> environment_pixel_probabilities(const EnvironmentImage& img)
   return p;
 }
 
+DeviceLight add_environment_sky(const EnvironmentImage& img, int sky_row, int mean_row, std::vector<float>& spectra) {
+  DeviceLight l = add_environment_image(img, sky_row, mean_row, spectra);
+  l.type = LIGHT_ENVIRONMENT_SKY;
+  float* e = &spectra[(size_t)l.prim * SPECTRUM_SAMPLES];
+  const SkyModel& sky = *img.sky;
+  for (int i = 0; i < 3; ++i) e[8 + i] = (float)sky.sun_direction[i];
+  e[11] = (float)sky.dolp_max;
+  e[12] = (float)std::cos(sky.sun_angular_radius_rad);
+  e[13] = -1.0f;  // no sun (set_environment_sun)
+  return l;
+}
+
+DeviceLight environment_sun_light(const DeviceLight& sky_light, int sun_row, int sun_index, double sun_radius_rad,
+                                  std::vector<float>& spectra) {
+  float* e = &spectra[(size_t)sky_light.prim * SPECTRUM_SAMPLES];
+  e[13] = (float)sun_index;
+  DeviceLight l{};
+  l.type = LIGHT_SUN;
+  l.spectrum = sun_row;
+  l.prim = -1;
+  for (int i = 0; i < 3; ++i) l.dir[i] = e[8 + i];
+  l.cos_outer = e[12];
+  // 1 − cos(radius) = 2 sin²(radius / 2), without float's cancellation
+  l.area = (float)(2.0 * std::sin(0.5 * sun_radius_rad) * std::sin(0.5 * sun_radius_rad));
+  return l;
+}
+
 DeviceLight add_environment_image(const EnvironmentImage& img, int d65_row, int mean_row, std::vector<float>& spectra) {
   const size_t W = (size_t)img.width, H = (size_t)img.height;
   const std::vector<double> p = environment_pixel_probabilities(img);
-  const size_t per_pixel = img.spectral ? (size_t)img.bands : 4;
+  const size_t per_pixel = img.sky ? 0 : img.spectral ? (size_t)img.bands : 4;
   const size_t floats = kHeader + (H + 1) + H * (W + 1) + W * H * per_pixel;
   const size_t rows = (floats + SPECTRUM_SAMPLES - 1) / SPECTRUM_SAMPLES;
   const size_t base = spectra.size();
@@ -73,7 +100,8 @@ DeviceLight add_environment_image(const EnvironmentImage& img, int d65_row, int 
     c[W] = 1.0f;
   }
   float* px = conditional + H * (W + 1);
-  if (img.spectral)
+  if (img.sky) {
+  } else if (img.spectral)
     std::copy(img.values.begin(), img.values.end(), px);
   else
     std::copy(img.coefficients.begin(), img.coefficients.end(), px);

@@ -176,12 +176,34 @@ SceneTables build_scene_tables(const Scene& scene) {
     DeviceLight l{};
     l.type = LIGHT_ENVIRONMENT;
     l.spectrum = add_spectrum(t.spectra, *scene.environment);
-    if (scene.environment_image)  // render/environment_tables.h; *scene.environment is its mean
+    if (scene.environment_image && scene.environment_image->sky)  // render/environment_tables.h
+      l = add_environment_sky(*scene.environment_image, add_spectrum(t.spectra, scene.environment_image->sky->sky_spectrum()),
+                              l.spectrum, t.spectra);
+    else if (scene.environment_image)  // *scene.environment is its mean
       l = add_environment_image(*scene.environment_image, add_spectrum(t.spectra, named_spectrum("D65")), l.spectrum,
                                 t.spectra);
     t.environment_light = (int)t.lights.size();
     t.lights.push_back(l);
     power.push_back(4.0 * kPi * kPi * R * R * table_integral(t.spectra, l.spectrum));
+    if (l.type == LIGHT_ENVIRONMENT_SKY) {
+      const SkyModel& sky = *scene.environment_image->sky;
+      if (sky.sun_radiance > 0.0) {  // the sun disc, a light of its own
+        const DeviceLight sun = environment_sun_light(l, add_spectrum(t.spectra, sky.sun_spectrum()), (int)t.lights.size(),
+                                                      sky.sun_angular_radius_rad, t.spectra);
+        t.lights.push_back(sun);
+        power.push_back(kPi * R * R * 2.0 * kPi * (double)sun.area * table_integral(t.spectra, sun.spectrum));
+      }
+      if (sky.dolp_max > 0.0) {
+        // a polarised light: every camera path starts in the polarised state (an identity
+        // filter in front of the sensor), so that the sky's Stokes vector reaches the rows
+        DeviceMaterial id{};
+        id.type = MATERIAL_FILTER;
+        id.reflectance = add_spectrum(t.spectra, Spectrum::constant(1.0));
+        id.eta = id.k = id.emission = SPECTRUM_NONE;
+        t.camera_filters.push_back(id);
+        t.has_polarising = true;
+      }
+    }
   }
   double total = 0.0;
   for (double p : power) total += p;

@@ -459,4 +459,94 @@ std::shared_ptr<const EnvironmentImage> parse_environment_image(const json& ext,
   }
 }
 
+// ---- the polarised sky ---------------------------------------------------------------------
+
+Spectrum SkyModel::sky_spectrum() const {
+  const double n = planck_radiance(550.0, sun_temperature);
+  return Spectrum::sampled(300.0, 830.0, 1.0, [&](double l) {
+    const double r = 550.0 / l;
+    return radiance * planck_radiance(l, sun_temperature) / n * r * r * r * r;
+  });
+}
+
+Spectrum SkyModel::sun_spectrum() const {
+  const double n = planck_radiance(550.0, sun_temperature);
+  return Spectrum::sampled(300.0, 830.0, 1.0, [&](double l) { return sun_radiance * planck_radiance(l, sun_temperature) / n; });
+}
+
+double SkyModel::value(const double d[3]) const {
+  if (!(d[1] > 0.0)) return 0.0;
+  const double c = d[0] * sun_direction[0] + d[1] * sun_direction[1] + d[2] * sun_direction[2];
+  return 0.5 * (1.0 + c * c);
+}
+
+std::shared_ptr<EnvironmentImage> make_environment_sky(const SkyModel& sky) {
+  auto img = std::make_shared<EnvironmentImage>();
+  img->sky = sky;
+  img->width = kSkyGridWidth;
+  img->height = kSkyGridHeight;
+  const size_t W = (size_t)img->width, H = (size_t)img->height;
+  img->luminance.assign(W * H, 0.0f);
+  double mean = 0.0;
+  for (size_t y = 0; y < H; ++y)
+    for (size_t x = 0; x < W; ++x) {
+      double d[3];
+      environment_direction((x + 0.5) / W, (y + 0.5) / H, 0.0, d);
+      const double omega = 2.0 * kPi / (double)W * (std::cos(kPi * (double)y / H) - std::cos(kPi * (double)(y + 1) / H));
+      // (cells that straddle nothing: the horizon is a row edge, H even)
+      img->luminance[y * W + x] = (float)sky.value(d);
+      mean += omega * sky.value(d);
+    }
+  img->mean = sky.sky_spectrum().scaled(mean / (4.0 * kPi));
+  return img;
+}
+
+std::shared_ptr<const EnvironmentImage> parse_environment_sky(const json& ext, const JsonContext& ctx) {
+  const std::string prefix = "STOKES_environment";
+  for (auto it = ext.begin(); it != ext.end(); ++it)
+    if (it.key() != "sky")
+      ctx.fail(prefix + "." + printable_token(it.key()), "unknown parameter beside \"sky\" (its parameters go inside it)");
+  const json& o = ext["sky"];
+  const std::string f = prefix + ".sky";
+  if (!o.is_object()) ctx.fail(f, std::string("expected a JSON object, got ") + o.type_name());
+  static const char* known[] = {"sun_direction", "dolp_max", "radiance", "sun_radiance", "sun_angular_radius",
+                                "sun_temperature"};
+  for (auto it = o.begin(); it != o.end(); ++it)
+    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return it.key() == k; }) == std::end(known))
+      ctx.fail(f + "." + printable_token(it.key()),
+               "unknown parameter (known: sun_direction, dolp_max, radiance, sun_radiance, sun_angular_radius, "
+               "sun_temperature)");
+  auto number = [&](const char* key, double fallback, double lo, double hi, const char* range) {
+    if (!o.contains(key)) return fallback;
+    const json& v = o[key];
+    if (!v.is_number()) ctx.fail(f + "." + key, std::string("expected a number, got ") + v.type_name());
+    const double d = v.get<double>();
+    if (!std::isfinite(d) || !(d >= lo && d <= hi)) ctx.fail(f + "." + key, std::string("must lie in ") + range + ", got " + std::to_string(d));
+    return d;
+  };
+  SkyModel sky;
+  if (!o.contains("sun_direction")) ctx.fail(f + ".sun_direction", "missing required parameter");
+  const json& sd = o["sun_direction"];
+  if (!sd.is_array() || sd.size() != 3 || !sd[0].is_number() || !sd[1].is_number() || !sd[2].is_number())
+    ctx.fail(f + ".sun_direction", "expected 3 numbers [x, y, z] (toward the sun)");
+  double len = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    sky.sun_direction[i] = sd[i].get<double>();
+    if (!std::isfinite(sky.sun_direction[i]) || std::abs(sky.sun_direction[i]) > kMaxFloat)
+      ctx.fail(f + ".sun_direction", "must be finite in single precision");
+    len += sky.sun_direction[i] * sky.sun_direction[i];
+  }
+  len = std::sqrt(len);
+  if (!(len > 0.0) || !std::isfinite(len)) ctx.fail(f + ".sun_direction", "must not be the zero vector");
+  for (double& c : sky.sun_direction) c /= len;
+  sky.dolp_max = number("dolp_max", 0.8, 0.0, 1.0, "[0, 1]");
+  sky.radiance = number("radiance", 1.0, 0.0, 1e25, "[0, 1e25]");
+  sky.sun_radiance = number("sun_radiance", 1e4, 0.0, 1e25, "[0, 1e25]");
+  sky.sun_angular_radius_rad = number("sun_angular_radius", 0.265, 1e-3, 10.0, "[0.001, 10] degrees") * kPi / 180.0;
+  sky.sun_temperature = number("sun_temperature", 5778.0, 1000.0, 1e5, "[1000, 100000] K");
+  const double peak = std::max(sky.sky_spectrum().max_value(), sky.sun_spectrum().max_value());
+  if (!(peak <= kMaxSpectralValue)) ctx.fail(f + ".radiance", "the sky or sun radiance reaches more than 1e30");
+  return make_environment_sky(sky);
+}
+
 }  // namespace stokes

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,29 @@ constexpr int kMaxEnvironmentBands = 512;
 constexpr size_t kExactFitColours = 1024;
 constexpr int kFitGrid = 32;
 
+// STOKES_environment {"sky": {...}}: single-scattering Rayleigh skylight under a blackbody
+// sun (docs/scene-format.md, "A polarised sky"; docs/rendering.md). Above the horizon
+//   L(λ, γ) = radiance · Ŝ(λ) · (550 nm / λ)⁴ · (1 + cos²γ) / 2,
+// γ the angle between the view direction and the sun, Ŝ the sun's spectrum normalised to 1
+// at 550 nm; 0 below. Linearly polarised with DoLP δ_max sin²γ / (1 + cos²γ), the E-vector
+// ⊥ the plane of sun, observer and sky point. The sun: a disc of `sun_angular_radius`
+// radiating sun_radiance · Ŝ(λ), unpolarised.
+struct SkyModel {
+  double sun_direction[3] = {0, 1, 0};  // unit, toward the sun
+  double dolp_max = 0.8;
+  double radiance = 1.0;
+  double sun_radiance = 1e4;            // 0: no sun disc
+  double sun_angular_radius_rad = 0.265 * 3.14159265358979323846 / 180.0;
+  double sun_temperature = 5778.0;      // K, the blackbody of Ŝ
+  Spectrum sky_spectrum() const;        // radiance · Ŝ(λ) (550/λ)⁴ (the value at γ = 0)
+  Spectrum sun_spectrum() const;        // sun_radiance · Ŝ(λ)
+  double value(const double d[3]) const;  // (1 + cos²γ)/2 above the horizon, else 0
+};
+
 struct EnvironmentImage {
+  // a sky instead of an image: then width × height is the grid its sampling distribution
+  // is tabulated on (luminance ∝ the sky's value at each cell's centre) and no pixels
+  std::optional<SkyModel> sky;
   std::filesystem::path file;
   int width = 0, height = 0;
   double rotation_rad = 0.0;  // about +Y, counter-clockwise seen from above
@@ -69,6 +92,11 @@ void environment_coordinates(const double d[3], double rotation_rad, double* u, 
 // Reads `ext` (a STOKES_environment object with "image") relative to ctx.base_dir. Throws
 // InputError through ctx naming the scene, "STOKES_environment.<field>" and the image file.
 std::shared_ptr<const EnvironmentImage> parse_environment_image(const nlohmann::json& ext, const JsonContext& ctx);
+
+// STOKES_environment {"sky": {...}}: the sky, tabulated for its sampling (kSkyGrid).
+std::shared_ptr<const EnvironmentImage> parse_environment_sky(const nlohmann::json& ext, const JsonContext& ctx);
+std::shared_ptr<EnvironmentImage> make_environment_sky(const SkyModel& sky);
+constexpr int kSkyGridWidth = 128, kSkyGridHeight = 64;
 
 // The image alone (tests, tools): throws InputError "<file>: <problem>".
 std::shared_ptr<EnvironmentImage> load_environment_image(const std::filesystem::path& file, double radiance,

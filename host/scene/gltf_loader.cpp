@@ -1104,8 +1104,8 @@ class Loader {
     if (!exts.contains("STOKES_environment")) return;
     JsonContext ctx{file_, "", base_dir_, nullptr, &scene_.input_files};
     const json& env = exts["STOKES_environment"];
-    if (env.is_object() && env.contains("image")) {  // scene/environment_image.h
-      scene_.environment_image = parse_environment_image(env, ctx);
+    if (env.is_object() && (env.contains("image") || env.contains("sky"))) {  // scene/environment_image.h
+      scene_.environment_image = env.contains("sky") ? parse_environment_sky(env, ctx) : parse_environment_image(env, ctx);
       scene_.environment = scene_.environment_image->mean;
       return;
     }

@@ -76,6 +76,8 @@ typedef struct {
 #define LIGHT_ENVIRONMENT 4 /* constant radiance from every direction */
 #define LIGHT_ENVIRONMENT_IMAGE 5 /* an equirectangular image (kernels/environment.h): its block
                                      in the spectrum table starts at row `prim` */
+#define LIGHT_ENVIRONMENT_SKY 6   /* the polarised Rayleigh sky: a block as an image's, without pixels */
+#define LIGHT_SUN 7               /* the sky's sun: a distant disc toward dir, cos_outer its radius */
 
 typedef struct {
   unsigned int type;  /* LIGHT_* */

@@ -26,8 +26,9 @@ kernel void environment_light_samples(global const DeviceLight* lights, uint cou
   o[3] = ls.wi.y;
   o[4] = ls.wi.z;
   o[5] = (float)ls.texel;
-  float pdf;
-  const floatN le = light_environment_le(lights + env, spectra, ls.wi, vloadN(0, lambda), &pdf);
+  float pdf, dolp;
+  float3 evec;
+  const floatN le = light_environment_le(lights + env, spectra, ls.wi, vloadN(0, lambda), &pdf, &dolp, &evec);
   o[6] = pdf;
   float l[STOKES_NWL];
   vstoreN(le, 0, l);
