@@ -25,6 +25,8 @@ typedef struct {
   float scale;      /* Le(λ) = scale · spectrum(λ) at any wavelength (light_sample_at) */
   int env_row;      /* an image environment's block row (environment.h), or -1; */
   int texel;        /* then Le(λ) is pixel `texel`'s radiance */
+  float dolp;       /* a polarised light (the sky): its degree of linear polarisation, */
+  float3 evec;      /* and E-vector (⊥ wi); dolp 0 for every other light */
 } LightSample;
 
 /* Index of the light chosen by u (binary search over the cdf). */
@@ -72,6 +74,8 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   ls->delta = 1;
   ls->env_row = -1;
   ls->texel = -1;
+  ls->dolp = 0.0f;
+  ls->evec = (float3)(0.0f);
   switch (L.type) {
     case LIGHT_TRIANGLE: {
       float3 p0, p1, p2;
@@ -132,11 +136,10 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
     }
     case LIGHT_ENVIRONMENT_SKY: { /* the tabulated distribution, the analytic sky */
       global const float* e = env_block(spectra, L.prim);
-      float pdf, dolp;
-      float3 evec;
+      float pdf;
       int texel;
       if (!env_sample(e, u1, u2, &ls->wi, &texel, &pdf)) return 0;
-      scale = sky_value(e, ls->wi, &dolp, &evec);
+      scale = sky_value(e, ls->wi, &ls->dolp, &ls->evec);
       if (!(scale > 0.0f)) return 0;
       ls->dist = INFINITY;
       ls->pdf = L.pmf * pdf;

@@ -134,6 +134,24 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
         MuellerMatrix rot = rot_shared;
         if (!shared_wm) rot = mueller_rotate_frame_between(frame_s(to_world(&v, wm[k]), wo_w), frame, wo_w);
         const float dm = dot(wo, wm[k]);
+        if (ls.dolp > 0.0f) {
+          /* polarised light (the sky, lights.h): its Stokes vector (1, q, u, 0) in the incident
+           * wave's s/p frame (x = s, y = (−wi) × s: mueller.h conventions 1 and 6) through
+           * the whole Fresnel matrix */
+          const float3 sv = frame_s(to_world(&v, wm[k]), wo_w);
+          const float3 yv = cross(-ls.wi, sv);
+          const float psi = atan2(dot(ls.evec, yv), dot(ls.evec, sv));
+          const Stokes S = (Stokes)(1.0f, ls.dolp * cos(2.0f * psi), ls.dolp * sin(2.0f * psi), 0.0f);
+          const MuellerMatrix M =
+              transmitted ? mueller_fresnel_transmission(dm, pa[k]) : mueller_fresnel_reflection(dm, (cfloat)(pa[k], pb[k]));
+          const Stokes MS = mueller_apply(&M, S);
+          for (int c = 0; c < STOKES_ROWS; ++c) {
+            const float4 rs = row_times_matrix(row[c][k], &rot);
+            contrib[c][k] = dot(rs, MS) * common;
+          }
+          any |= contrib[0][k] > 0.0f;
+          continue;
+        }
         /* unpolarised light: only column 0 of the Mueller matrix */
         float2 col;
         if (transmitted) {

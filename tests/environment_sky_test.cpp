@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -177,6 +178,71 @@ TEST(PolarisedSky, SunDiscLightsADiffuseFloor) {
     std::cout << "  floor band " << rs.bands.centre(b) << ": " << mean << " ± " << std::sqrt(se2) / n << ", expected "
               << want << "\n";
   }
+}
+
+// The sky's polarisation through a rough conductor: next-event estimation and BSDF
+// sampling must agree on polarised light, so moving the MIS split between them (a second,
+// strong light below the floor, which takes most of the light choice and lights nothing the
+// camera sees) leaves S0, S1 and S2 where they were, within 3 standard errors.
+TEST(PolarisedSky, RoughConductorReflectsTheSkysPolarisationWhateverTheMisSplit) {
+  const SkyModel sky = test_sky();
+  auto render = [&](bool extra_light) {
+    Scene s = sky_scene(sky);
+    Material gold;
+    gold.type = MaterialType::kConductor;
+    gold.eta = Spectrum::constant(0.2);
+    gold.k = Spectrum::constant(3.0);
+    gold.roughness = 0.35;
+    test::add_quad(s, {-20, 0, 20}, {20, 0, 20}, {20, 0, -20}, {-20, 0, -20}, test::add_material(s, gold));
+    if (extra_light) {
+      PunctualLight p{};
+      p.type = LightType::kPoint;
+      p.position = {0.0f, -1.0f, 0.0f};
+      p.emission = Spectrum::constant(1e4);
+      s.lights.push_back(p);
+    }
+    s.camera = test::look_at({0, 2, 3}, {0, 0, -1}, 0.4f);
+    RenderSettings rs;
+    rs.width = rs.height = 8;
+    rs.stokes = true;
+    rs.max_depth = 1;
+    rs.seed = extra_light ? 21 : 22;
+    Renderer r(test::test_device(), s, rs);
+    const int passes = 32;
+    std::vector<double> s1(3 * 64, 0.0), s2(3 * 64, 0.0);
+    std::vector<float> prev(12 * 64, 0.0f);
+    for (int p = 1; p <= passes; ++p) {
+      r.render_pass();
+      const std::vector<float> xyz = r.stokes_xyz();
+      for (int i = 0; i < 64; ++i)
+        for (int c = 0; c < 3; ++c) {
+          const size_t o = (size_t)i * 12 + c * 3 + 1;
+          const double v = (double)xyz[o] * p - (double)prev[o] * (p - 1);
+          s1[i * 3 + c] += v;
+          s2[i * 3 + c] += v * v;
+        }
+      prev = xyz;
+    }
+    std::array<double, 6> out{};  // mean and se over the image of S0, S1, S2 (Y)
+    for (int c = 0; c < 3; ++c) {
+      double m = 0, var = 0;
+      for (int i = 0; i < 64; ++i) {
+        const double mi = s1[i * 3 + c] / passes;
+        m += mi / 64;
+        var += std::max(0.0, s2[i * 3 + c] / passes - mi * mi) / (passes - 1) / (64.0 * 64.0);
+      }
+      out[c] = m;
+      out[3 + c] = std::sqrt(var);
+    }
+    return out;
+  };
+  const auto a = render(false), b = render(true);
+  for (int c = 0; c < 3; ++c) {
+    std::cout << "  S" << c << ": sky alone " << a[c] << " ± " << a[3 + c] << ", with the second light " << b[c]
+              << " ± " << b[3 + c] << "\n";
+    EXPECT_NEAR(a[c], b[c], 3 * std::hypot(a[3 + c], b[3 + c])) << "S" << c;
+  }
+  EXPECT_GT(std::abs(a[1]) + std::abs(a[2]), 0.05 * a[0]);  // the reflection is polarised
 }
 
 TEST(PolarisedSky, LoadsFromTheSceneAndRefusesBadParameters) {
