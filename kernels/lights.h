@@ -1,7 +1,8 @@
 /* Light sampling for next-event estimation and the light pdfs MIS needs at emitter hits.
  * Lights are chosen with probability proportional to their power (pmf/cdf in each
  * DeviceLight, computed on the host). Area lights are sampled uniformly by area and
- * converted to solid angle; the environment uniformly over the sphere. */
+ * converted to solid angle; the constant environment uniformly over the sphere, an image
+ * environment from its image's distribution (environment.h). */
 #ifndef STOKES_LIGHTS_H
 #define STOKES_LIGHTS_H
 
@@ -9,6 +10,7 @@
 #include "spectral.h"
 #include "shared/path_state.h"
 #include "spectrum_table.h"
+#include "environment.h"
 
 #include "config.h"
 
@@ -21,6 +23,10 @@ typedef struct {
   SpectralLight Le; /* radiance (area, environment), or intensity/dist² resp. irradiance (delta) */
   int spectrum;     /* the light's spectrum row and the geometric factor of Le: */
   float scale;      /* Le(λ) = scale · spectrum(λ) at any wavelength (light_sample_at) */
+  int env_row;      /* an image environment's block row (environment.h), or -1; */
+  int texel;        /* then Le(λ) is pixel `texel`'s radiance */
+  float dolp;       /* a polarised light (the sky): its degree of linear polarisation, */
+  float3 evec;      /* and E-vector (⊥ wi); dolp 0 for every other light */
 } LightSample;
 
 /* Index of the light chosen by u (binary search over the cdf). */
@@ -66,6 +72,10 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   if (L.pmf <= 0.0f) return 0;
   float scale = 1.0f;
   ls->delta = 1;
+  ls->env_row = -1;
+  ls->texel = -1;
+  ls->dolp = 0.0f;
+  ls->evec = (float3)(0.0f);
   switch (L.type) {
     case LIGHT_TRIANGLE: {
       float3 p0, p1, p2;
@@ -111,6 +121,47 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
       ls->dist = INFINITY;
       ls->pdf = L.pmf;
       break;
+    case LIGHT_ENVIRONMENT_IMAGE: {
+      global const float* e = env_block(spectra, L.prim);
+      float pdf;
+      if (!env_sample(e, u1, u2, &ls->wi, &ls->texel, &pdf)) return 0;
+      ls->dist = INFINITY;
+      ls->pdf = L.pmf * pdf;
+      ls->delta = 0;
+      ls->env_row = L.prim;
+      ls->spectrum = SPECTRUM_NONE;
+      ls->scale = 1.0f;
+      vstoreN(env_radianceN(spectra, e, ls->texel, vloadN(0, lambda)), 0, ls->Le.v);
+      return 1;
+    }
+    case LIGHT_ENVIRONMENT_SKY: { /* the tabulated distribution, the analytic sky */
+      global const float* e = env_block(spectra, L.prim);
+      float pdf;
+      int texel;
+      if (!env_sample(e, u1, u2, &ls->wi, &texel, &pdf)) return 0;
+      scale = sky_value(e, ls->wi, &ls->dolp, &ls->evec);
+      if (!(scale > 0.0f)) return 0;
+      ls->dist = INFINITY;
+      ls->pdf = L.pmf * pdf;
+      ls->delta = 0;
+      ls->spectrum = (int)e[7];
+      ls->scale = scale;
+      vstoreN(scale * spectrum_evalN(spectra, ls->spectrum, vloadN(0, lambda)), 0, ls->Le.v);
+      return 1;
+    }
+    case LIGHT_SUN: { /* uniform in the cone of the disc; area = its 1 − cos(radius) */
+      const float3 a = (float3)(L.dir[0], L.dir[1], L.dir[2]);
+      const float cos_t = 1.0f - u1 * L.area;
+      const float sin_t = sqrt(fmax(0.0f, 1.0f - cos_t * cos_t));
+      const float3 t = normalize(fabs(a.x) > 0.5f ? cross(a, (float3)(0.0f, 1.0f, 0.0f)) : cross(a, (float3)(1.0f, 0.0f, 0.0f)));
+      const float3 b = cross(a, t);
+      const float phi = 2.0f * 3.14159265358979f * u2;
+      ls->wi = normalize(cos_t * a + sin_t * (cos(phi) * t + sin(phi) * b));
+      ls->dist = INFINITY;
+      ls->pdf = L.pmf / (2.0f * 3.14159265358979f * L.area);
+      ls->delta = 0;
+      break;
+    }
     default: /* LIGHT_ENVIRONMENT */
       ls->wi = sample_uniform_sphere(u1, u2);
       ls->dist = INFINITY;
@@ -126,7 +177,43 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
 
 /* Le of a light sample at another wavelength (a fluorescent vertex's light-side batch). */
 inline float light_sample_at(const LightSample* ls, global const float* spectra, float lambda) {
+  if (ls->env_row >= 0) return env_radiance(spectra, env_block(spectra, ls->env_row), ls->texel, lambda);
   return ls->scale * spectrum_eval(spectra, ls->spectrum, lambda);
+}
+
+/* The light an escaping ray along d (unit) sees from the environment light `env`
+ * (constant, image or sky) at the lanes' wavelengths, and the solid-angle pdf light
+ * sampling gives that direction (the choice of the light included), for MIS. A sky also
+ * sets its DoLP and E-vector there (sky_value); the others leave *dolp 0. */
+inline floatN light_environment_le(global const DeviceLight* env, global const float* spectra, float3 d,
+                                   floatN lambda, float* pdf, float* dolp, float3* evec) {
+  *dolp = 0.0f;
+  *evec = (float3)(0.0f);
+  if (env->type == LIGHT_ENVIRONMENT_IMAGE || env->type == LIGHT_ENVIRONMENT_SKY) {
+    global const float* e = env_block(spectra, env->prim);
+    float p;
+    const int texel = env_lookup(e, d, &p);
+    *pdf = env->pmf * p;
+    if (env->type == LIGHT_ENVIRONMENT_SKY) return sky_value(e, d, dolp, evec) * spectrum_evalN(spectra, (int)e[7], lambda);
+    return env_radianceN(spectra, e, texel, lambda);
+  }
+  *pdf = env->pmf * uniform_sphere_pdf();
+  return spectrum_evalN(spectra, env->spectrum, lambda);
+}
+
+/* A sky's sun disc seen along d (unit): its radiance (0 outside the disc or without a sun)
+ * and the pdf light sampling gives that direction. */
+inline floatN light_sun_le(global const DeviceLight* lights, global const DeviceLight* env, global const float* spectra,
+                           float3 d, floatN lambda, float* pdf) {
+  *pdf = 0.0f;
+  if (env->type != LIGHT_ENVIRONMENT_SKY) return (floatN)(0.0f);
+  const int si = (int)env_block(spectra, env->prim)[13];
+  if (si < 0) return (floatN)(0.0f);
+  global const DeviceLight* sun = lights + si;
+  const float3 a = (float3)(sun->dir[0], sun->dir[1], sun->dir[2]);
+  if (!(1.0f - dot(d, a) <= sun->area)) return (floatN)(0.0f);
+  *pdf = sun->pmf / (2.0f * 3.14159265358979f * sun->area);
+  return spectrum_evalN(spectra, sun->spectrum, lambda);
 }
 
 /* Queues the shadow ray of a light sample taken from p (geometric normal ng on the side
