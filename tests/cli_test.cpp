@@ -390,10 +390,10 @@ const BadInput kBadInputs[] = {
     {"UnknownMaterialType",
      [](const fs::path& dir) {
        SceneParts p;
-       p.floor = R"({"type": "plastic", "reflectance": 0.5})";
+       p.floor = R"({"type": "velvet", "reflectance": 0.5})";
        return write_scene(dir, "unknown_type.gltf", p);
      },
-     {"material 'floor'", "STOKES_material.type", "plastic"}},
+     {"material 'floor'", "STOKES_material.type", "velvet"}},
     {"MissingRequiredParameter",
      [](const fs::path& dir) {
        SceneParts p;

@@ -904,7 +904,7 @@ TEST(StokesCameraErrors, BadFilters) {
 
 // ---- bad STOKES_material ----------------------------------------------------------------------
 TEST(StokesMaterialErrors, TypeAndKeys) {
-  expect_bad_material("bad_type", R"({"type": "plastic"})", {"STOKES_material.type", "'plastic'", "diffuse"});
+  expect_bad_material("bad_type", R"({"type": "velvet"})", {"STOKES_material.type", "'velvet'", "diffuse"});
   expect_bad_material("bad_type_missing", R"({"reflectance": 0.5})", {"STOKES_material.type", "missing"});
   expect_bad_material("bad_type_json", R"({"type": 3})", {"STOKES_material.type", "string"});
   expect_bad_material("bad_not_object", R"("diffuse")", {"STOKES_material", "object"});
