@@ -30,9 +30,13 @@ STOKES_INLINE int generate_path(int g, WAVEFRONT_PARAMS) {
   const float2 jitter = sample_pair(stream, DIM_PIXEL_X / 2);
   const float sx = ((float)(pixel % width) + jitter.x) / (float)width;
   const float sy = ((float)(pixel / width) + jitter.y) / (float)height;
-  const float3 d = camera_direction(cam_forward, cam_right, cam_up, sx, sy);
+  /* the lens pair is drawn only by a thin lens: pinhole paths draw what they always drew */
+  const float2 lens = cam_aperture > 0.0f ? sample_pair(stream, DIM_LENS_U / 2) : (float2)(0.0f, 0.0f);
+  float3 o, d;
+  camera_ray(cam_origin, cam_forward, cam_right, cam_up, cam_projection, cam_aperture, cam_focus, sx, sy, lens, &o,
+             &d);
 
-  ray_o[i] = (float4)(cam_origin.xyz, 0.0f);
+  ray_o[i] = (float4)(o, 0.0f);
   ray_d[i] = (float4)(d, INFINITY);
   path_pixel[i] = pixel;
   path_sample[i] = sample;
@@ -50,8 +54,10 @@ STOKES_INLINE int generate_path(int g, WAVEFRONT_PARAMS) {
   SpectralFilter beta = filter_identity();
   uint flags = PATH_FLAG_ALIVE;
 #if STOKES_POLARISATION
-  /* the sensor's Stokes frame: the image's horizontal, made ⊥ to the ray; a plain path
-   * keeps it until its first polarising interaction (its rows are β times the identity) */
+  /* the sensor's Stokes frame: the image's horizontal, made ⊥ to the ray (every camera
+   * type: a perspective or thin-lens ray has a positive forward component, an orthographic
+   * one is forward, so it is never along right); a plain path keeps it until its first
+   * polarising interaction (its rows are β times the identity) */
   const float3 right = cam_right.xyz;
   const float3 x = normalize(right - dot(right, d) * d);
   path_frame[i] = (float4)(x, 0.0f);

@@ -8,6 +8,9 @@ enum {
   DIM_PIXEL_X = 0,    /* generate: position within the pixel (a pair) */
   DIM_PIXEL_Y = 1,
   DIM_LAMBDA = 2,     /* generate: the wavelength batch's stratified offset */
+  DIM_LENS_U = 4,     /* generate: the point on a thin lens's aperture (a pair; drawn only when
+                         the camera has an aperture) */
+  DIM_LENS_V = 5,
   DIM_CAMERA_COUNT = 8
 };
 

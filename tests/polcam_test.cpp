@@ -417,7 +417,7 @@ TEST(PolcamErrors, BadSensorNameOddResolutionAndBadSceneSensorAreRefused) {
     const char* ext;
     const char* message;
   } cases[] = {
-      {R"({"sensors": {"type": "polcam-mono"}})", "STOKES_camera.sensors: unknown parameter (known: filters, sensor, response)"},
+      {R"({"sensors": {"type": "polcam-mono"}})", "STOKES_camera.sensors: unknown parameter (known: filters, sensor, response, aperture_radius, focus_distance)"},
       {R"({"sensor": {"type": "polcam"}})", "STOKES_camera.sensor.type: expected one of"},
       {R"({"sensor": {"type": "polcam-mono", "extinction_ratio": 0.5}})", "STOKES_camera.sensor.extinction_ratio: must be >= 1"},
       {R"({"sensor": {"type": "polcam-mono", "angles_deg": [90, 45, 135, 0]}})", "STOKES_camera.sensor.angles_deg: expected"},

@@ -299,9 +299,18 @@ json camera_scene() {
   return doc;
 }
 
-TEST(SceneCamera, FirstPerspectiveCameraSkipsOrthographic) {
-  Scene s = load_gltf(write_scene("cameras.gltf", camera_scene()));
+TEST(SceneCamera, FirstCameraInNodeOrderOrthographicToo) {
+  json doc = camera_scene();
+  Scene first = load_gltf(write_scene("cameras_ortho_first.gltf", doc));
+  EXPECT_EQ(first.camera.name, "top");
+  EXPECT_EQ(first.camera.projection, CameraProjection::kOrthographic);
+  EXPECT_FLOAT_EQ(first.camera.ymag, 1.0f);
+  EXPECT_FLOAT_EQ(first.camera.aspect_ratio, 1.0f);  // xmag / ymag
+  EXPECT_TRUE(first.warnings.empty());
+  doc["scenes"][0]["nodes"] = {0, 2, 3, 1};  // cam-a first in node order
+  Scene s = load_gltf(write_scene("cameras.gltf", doc));
   EXPECT_EQ(s.camera.name, "cam-a");
+  EXPECT_EQ(s.camera.projection, CameraProjection::kPerspective);
   EXPECT_TRUE(s.camera.from_file);
   expect_near_vec(s.camera.position, {1, 2, 3});
   // Rotated 90° about +Y: looking down -X.
@@ -310,9 +319,6 @@ TEST(SceneCamera, FirstPerspectiveCameraSkipsOrthographic) {
   expect_near_vec(s.camera.right, {0, 0, -1});
   EXPECT_FLOAT_EQ(s.camera.yfov, 0.8f);
   EXPECT_FLOAT_EQ(s.camera.aspect_ratio, 0.0f);
-  bool warned = false;
-  for (const auto& w : s.warnings) warned |= w.find("orthographic") != std::string::npos;
-  EXPECT_TRUE(warned);
 }
 
 TEST(SceneCamera, SelectByCameraNameOrNodeName) {
@@ -328,16 +334,12 @@ TEST(SceneCamera, SelectByCameraNameOrNodeName) {
   EXPECT_EQ(load_gltf(p, by_node).camera.name, "cam-a");
 }
 
-TEST(SceneCamera, UnknownOrOrthographicNameIsAnError) {
+TEST(SceneCamera, UnknownNameIsAnError) {
   fs::path p = write_scene("cameras_bad_name.gltf", camera_scene());
   LoadOptions missing;
   missing.camera_name = "nope";
   expect_contains(input_error_message([&] { load_gltf(p, missing); }),
                   {"cameras_bad_name.gltf", "'nope'", "cam-a", "cam-b", "top", "node-b"});
-  LoadOptions ortho;
-  ortho.camera_name = "top";
-  expect_contains(input_error_message([&] { load_gltf(p, ortho); }),
-                  {"cameras_bad_name.gltf", "orthographic cameras are not supported"});
 }
 
 TEST(SceneCamera, FramingFallback) {
@@ -350,8 +352,9 @@ TEST(SceneCamera, FramingFallback) {
     Scene s = load_gltf(p, o);
     EXPECT_FALSE(s.camera.from_file);
     const double half_v = 20.0 * kPi / 180.0;
-    const double half = std::min(half_v, std::atan(std::tan(half_v) * aspect));
-    const double d = (std::sqrt(2.0) / 2.0) / std::sin(half);  // bounding sphere of the unit triangle's box
+    // the unit triangle's box (z = 0) spans 90 % of the limiting side: 0.5 = 0.9 tan(half) d
+    const double tan_half = std::min(std::tan(half_v), std::tan(half_v) * aspect);
+    const double d = 0.5 / (0.9 * tan_half);
     expect_near_vec(s.camera.position, {0.5, 0.5, float(d)});
     expect_near_vec(s.camera.forward, {0, 0, -1});
     expect_near_vec(s.camera.up, {0, 1, 0});

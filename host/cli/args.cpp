@@ -1,6 +1,7 @@
 #include "cli/args.h"
 
 #include <cerrno>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 
@@ -80,6 +81,18 @@ double Args::number_or(const std::string& name, double fallback) const {
   if (v->empty() || *end || !std::isfinite(x))
     throw UsageError("option " + name + " wants a finite number, got '" + *v + "'");
   return x;
+}
+
+// --res WxH (args.h).
+void parse_resolution(const std::string& s, int* w, int* h) {
+  long a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%ld%c%ld%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X'))
+    throw UsageError("--res wants WIDTHxHEIGHT (e.g. 640x480), got '" + s + "'");
+  if (a <= 0 || b <= 0 || a > 32768 || b > 32768)
+    throw UsageError("--res: width and height must lie in [1, 32768], got '" + s + "'");
+  *w = (int)a;
+  *h = (int)b;
 }
 
 }  // namespace stokes::cli

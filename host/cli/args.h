@@ -32,4 +32,7 @@ class Args {
   std::map<std::string, std::vector<std::string>> values_;
 };
 
+// --res WIDTHxHEIGHT, each in [1, 32768] (stokes render, stokes info); UsageError otherwise.
+void parse_resolution(const std::string& s, int* w, int* h);
+
 }  // namespace stokes::cli

@@ -8,13 +8,30 @@
 #include "cli/help.h"
 #include "cli/warnings.h"
 #include "render/scene_tables.h"
+#include "scene/camera_image.h"
 #include "scene/gltf_loader.h"
 
 namespace stokes::cli {
 
+namespace {
+
+// The camera's optics and the image it renders (the resolution stokes render takes without
+// --res, or the one given), after the line naming it and its placement.
+void print_camera_section(const Camera& c, const std::optional<std::string>& res) {
+  ImageSize size = default_image_size(c);
+  if (res) parse_resolution(*res, &size.width, &size.height);
+  std::printf("    %s\n", describe_camera_optics(c, size.width, size.height).c_str());
+  std::printf("    renders at %dx%d%s%s\n", size.width, size.height, res ? " (--res)" : " without --res",
+              c.filters.empty() ? "" : (", " + std::to_string(c.filters.size()) + " filter(s)").c_str());
+}
+
+}  // namespace
+
 int cmd_info(const std::vector<std::string>& argv) {
   const std::vector<OptionDoc> options = {
       {"--camera", "NAME", "the scene's first camera, else one framing the scene", "the glTF camera to describe"},
+      {"--res", "WxH", "as stokes render: the camera's aspect, the longer side 512",
+       "the image size to describe the camera for (and to warn about, as stokes render would)"},
       {"--max-triangles", "N", std::to_string(LoadOptions::kDefaultMaxTriangles),
        "refuse scenes with more than N triangles after instancing"},
       {"--verbose", "", "off", "print the details behind each warning (the cleaning of measured data)"},
@@ -36,6 +53,12 @@ int cmd_info(const std::vector<std::string>& argv) {
                      "; stokes info --help lists the options)");
   LoadOptions lo;
   lo.camera_name = args.string_or("--camera", "");
+  const std::optional<std::string> res = args.value("--res");
+  if (res) {
+    int w = 0, h = 0;
+    parse_resolution(*res, &w, &h);
+    lo.default_aspect = float(w) / float(h);
+  }
   lo.max_triangles = uint64_t(args.integer_or("--max-triangles", long(LoadOptions::kDefaultMaxTriangles), 1, 1000000000L));
   const Scene scene = load_gltf(args.positional()[0], lo);
   bool condensed = false;
@@ -43,6 +66,12 @@ int cmd_info(const std::vector<std::string>& argv) {
   print_warnings(warnings, condensed);
   // what the device tables would leave out or change (as stokes render says it)
   print_warnings(build_scene_tables(scene).warnings, false);
+  if (res) {  // the camera's aspect against the image's, as stokes render warns
+    int w = 0, h = 0;
+    parse_resolution(*res, &w, &h);
+    if (const std::string cw = camera_aspect_warning(scene.camera, w, h); !cw.empty())
+      print_warnings({scene.source + ": " + cw}, false);
+  }
   std::printf("scene %s\n", scene.source.c_str());
   std::printf("  %zu triangles, %zu vertices, %zu materials, %zu textures, %zu punctual lights%s\n",
               scene.triangles.size(), scene.positions.size(), scene.materials.size(), scene.textures.size(),
@@ -51,9 +80,10 @@ int cmd_info(const std::vector<std::string>& argv) {
   if (!b.empty())
     std::printf("  bounds (%g, %g, %g) .. (%g, %g, %g)\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
   const Camera& c = scene.camera;
-  std::printf("  camera '%s'%s at (%g, %g, %g) looking (%g, %g, %g), yfov %.2f deg\n", c.name.c_str(),
+  std::printf("  camera '%s'%s at (%g, %g, %g) looking (%g, %g, %g)\n", c.name.c_str(),
               c.from_file ? "" : " (framing the scene)", c.position.x, c.position.y, c.position.z, c.forward.x,
-              c.forward.y, c.forward.z, c.yfov * 57.29577951308232);
+              c.forward.y, c.forward.z);
+  print_camera_section(c, res);
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& m = scene.materials[i];
     std::printf("  material %zu '%s': %s%s\n", i, m.name.c_str(), material_type_name(m.type),

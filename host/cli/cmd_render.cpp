@@ -19,6 +19,7 @@
 #include "film/film.h"
 #include "film/polarisation_views.h"
 #include "render/multi_device.h"
+#include "scene/camera_image.h"
 #include "scene/gltf_loader.h"
 
 namespace stokes::cli {
@@ -29,17 +30,6 @@ namespace fs = std::filesystem;
 // A first SIGINT stopped the render (or came while it was written): 128 + SIGINT, the
 // status a shell gives a command ended by Ctrl-C.
 constexpr int kExitInterrupted = 130;
-
-void parse_resolution(const std::string& s, int* w, int* h) {
-  long a = 0, b = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%ld%c%ld%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X'))
-    throw UsageError("--res wants WIDTHxHEIGHT (e.g. 640x480), got '" + s + "'");
-  if (a <= 0 || b <= 0 || a > 32768 || b > 32768)
-    throw UsageError("--res: width and height must lie in [1, 32768], got '" + s + "'");
-  *w = (int)a;
-  *h = (int)b;
-}
 
 // A hint when the preview came out nearly black: the 99th percentile of Y, after the
 // exposure, below 5 % of white (8-bit sRGB 63 of 255); "" otherwise.
@@ -72,7 +62,11 @@ std::vector<OptionDoc> render_options() {
       {"-o", "OUT.exr", "SCENE's name with .exr, in the current directory",
        "the spectral OpenEXR to write; the sRGB preview OUT.png goes beside it"},
       {"--spp", "N", std::to_string(kDefaultSpp), "samples per pixel"},
-      {"--res", "WxH", std::to_string(d.width) + "x" + std::to_string(d.height), "image size in pixels"},
+      {"--res", "WxH", std::to_string(d.width) + "x" + std::to_string(d.height),
+       "image size in pixels; without it, a camera with an aspect ratio (glTF aspectRatio, or xmag / ymag) renders "
+       "at that aspect with the longer side " + std::to_string(kDefaultImageLongSide) +
+           " (the default shown is for a camera without one); a --res of another aspect keeps the camera's vertical "
+           "field (yfov or ymag), the horizontal one follows the image, with a warning"},
       {"--max-depth", "D", std::to_string(d.max_depth),
        "scattering events along a path at most; 0 shows emitters seen directly only"},
       {"--seed", "S", std::to_string(d.seed),
@@ -166,6 +160,7 @@ int cmd_render(const std::vector<std::string>& argv_given) {
 
   RenderSettings rs;
   const long spp = args.integer_or("--spp", kDefaultSpp, 1, 1 << 24);
+  const bool res_given = args.value("--res").has_value();  // else: the camera's aspect, after loading
   if (auto r = args.value("--res")) parse_resolution(*r, &rs.width, &rs.height);
   rs.max_depth = (uint32_t)args.integer_or("--max-depth", rs.max_depth, 0, 1024);
   rs.seed = (uint32_t)args.integer_or("--seed", rs.seed, 0, 0xffffffffL);
@@ -221,6 +216,11 @@ int cmd_render(const std::vector<std::string>& argv_given) {
   lo.default_aspect = (float)rs.width / rs.height;
   lo.max_triangles = uint64_t(args.integer_or("--max-triangles", long(LoadOptions::kDefaultMaxTriangles), 1, 1000000000L));
   Scene scene = load_gltf(scene_path, lo);
+  if (!res_given) {
+    const ImageSize size = default_image_size(scene.camera);
+    rs.width = size.width;
+    rs.height = size.height;
+  }
   // again with the files the scene names (a texture foo.png next to foo.gltf is not the
   // preview's to overwrite); the outputs were checked writable above
   check_outputs(scene.input_files, outputs);
@@ -237,6 +237,8 @@ int cmd_render(const std::vector<std::string>& argv_given) {
   bool condensed = false;
   const std::vector<std::string> warnings = scene_warnings(scene, verbose, &condensed);
   print_warnings(warnings, condensed);
+  if (const std::string w = camera_aspect_warning(scene.camera, rs.width, rs.height); !w.empty())
+    print_warnings({scene_path.string() + ": " + w}, false);
   if (polvis && has_polariser(scene.camera))
     std::fprintf(stderr,
                  "stokes: note: the camera's filters include a polariser: every pixel reaches the sensor polarised "

@@ -15,9 +15,13 @@ RunConstants RunConstants::make(const Camera& camera, int width, int height, uin
   r.max_depth = max_depth;
   r.width = (cl_uint)width;
   r.height = (cl_uint)height;
-  const float tan_half = std::tan(0.5f * camera.yfov);
+  const bool ortho = camera.projection == CameraProjection::kOrthographic;
+  const float half_height = ortho ? camera.ymag : std::tan(0.5f * camera.yfov);
   const float aspect = (float)width / (float)height;
-  const glm::vec3 rt = camera.right * (tan_half * aspect), up = camera.up * tan_half;
+  const glm::vec3 rt = camera.right * (half_height * aspect), up = camera.up * half_height;
+  r.cam_projection = ortho ? CAMERA_ORTHOGRAPHIC : CAMERA_PERSPECTIVE;
+  r.cam_aperture = camera.aperture_radius;
+  r.cam_focus = camera.focus_distance;
   r.cam_origin = {{camera.position.x, camera.position.y, camera.position.z, 0.0f}};
   r.cam_forward = {{camera.forward.x, camera.forward.y, camera.forward.z, 0.0f}};
   r.cam_right = {{rt.x, rt.y, rt.z, 0.0f}};

@@ -18,8 +18,12 @@ class DeviceFilm;
 struct RunConstants {
   cl_uint seed = 0, max_depth = 8, width = 1, height = 1;
   cl_float4 cam_origin{}, cam_forward{}, cam_right{}, cam_up{};
-  // The camera's rays for a width × height image (right and up scaled by tan(fov/2),
-  // right also by the aspect ratio).
+  cl_uint cam_projection = 0;  // CAMERA_PERSPECTIVE, CAMERA_ORTHOGRAPHIC
+  cl_float cam_aperture = 0.0f, cam_focus = 0.0f;
+  // The camera's rays for a width × height image: right and up scaled by tan(yfov/2)
+  // (orthographic: by ymag), right also by the image's aspect ratio width / height, so
+  // the vertical field is the camera's and the horizontal one follows the image
+  // (docs/scene-format.md, "Cameras").
   static RunConstants make(const Camera& camera, int width, int height, uint32_t seed, uint32_t max_depth);
 };
 

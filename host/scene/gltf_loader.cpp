@@ -18,6 +18,7 @@
 
 #include "common/error.h"
 #include "common/input_file.h"
+#include "scene/stokes_lens.h"
 #include "scene/stokes_material.h"
 #include "scene/stokes_sensor.h"
 #include "scene/tinygltf_config.h"
@@ -1078,6 +1079,7 @@ class Loader {
     camera_filters_.resize(model_.cameras.size());
     camera_sensors_.resize(model_.cameras.size());
     camera_responses_.resize(model_.cameras.size());
+    camera_lenses_.resize(model_.cameras.size());
     for (size_t i = 0; i < model_.cameras.size(); ++i) {
       const tg::Camera& gc = model_.cameras[i];
       const json exts = parse_ext(gc.extensions_json_string);
@@ -1086,12 +1088,17 @@ class Loader {
       json ext = exts["STOKES_camera"];
       if (ext.is_object()) {  // sensor and response: scene/stokes_sensor.h; the rest: the filters
         for (auto it = ext.begin(); it != ext.end(); ++it)
-          if (it.key() != "filters" && it.key() != "sensor" && it.key() != "response")
-            ctx.fail("STOKES_camera." + printable_token(it.key()), "unknown parameter (known: filters, sensor, response)");
+          if (it.key() != "filters" && it.key() != "sensor" && it.key() != "response" &&
+              it.key() != "aperture_radius" && it.key() != "focus_distance")
+            ctx.fail("STOKES_camera." + printable_token(it.key()),
+                     "unknown parameter (known: filters, sensor, response, aperture_radius, focus_distance)");
         if (ext.contains("sensor")) camera_sensors_[i] = parse_stokes_sensor(ext["sensor"], ctx);
         if (ext.contains("response")) camera_responses_[i] = parse_stokes_response(ext["response"], ctx);
+        camera_lenses_[i] = parse_stokes_lens(ext, ctx);  // the thin lens: scene/stokes_lens.h
         ext.erase("sensor");
         ext.erase("response");
+        ext.erase("aperture_radius");
+        ext.erase("focus_distance");
       }
       camera_filters_[i] = parse_stokes_camera(ext, ctx);
     }
@@ -1591,6 +1598,12 @@ class Loader {
     c.forward = glm::vec3(f);
     c.up = glm::vec3(u);
     c.right = glm::vec3(glm::cross(f, u));
+    c.filters = camera_filters_[size_t(ci.camera)];
+    c.sensor = camera_sensors_[size_t(ci.camera)];
+    c.response = camera_responses_[size_t(ci.camera)];
+    c.aperture_radius = camera_lenses_[size_t(ci.camera)].aperture_radius;
+    c.focus_distance = camera_lenses_[size_t(ci.camera)].focus_distance;
+    if (gc.type == "orthographic") return orthographic_camera(ci, std::move(c));
     const auto& p = gc.perspective;
     if (!(p.yfov >= kMinYfov) || !(p.yfov <= kPi - kMinYfov))
       fail(who + ": perspective.yfov must lie in [1e-4, pi - 1e-4] radians, got " + std::to_string(p.yfov));
@@ -1604,25 +1617,53 @@ class Loader {
       fail(who + ": perspective.zfar must be greater than znear, got " + given["zfar"].dump());
     c.aspect_ratio = p.aspectRatio > 0.0 ? float(p.aspectRatio) : 0.0f;
     c.znear = p.znear > 0.0 ? float(p.znear) : 0.0f;
-    c.filters = camera_filters_[size_t(ci.camera)];
-    c.sensor = camera_sensors_[size_t(ci.camera)];
-    c.response = camera_responses_[size_t(ci.camera)];
     return c;
   }
 
+  // glTF's orthographic camera: xmag and ymag, half the view's width and height in metres
+  // (both required, > 0); the rays run along -Z of the node from its xy-plane.
+  Camera orthographic_camera(const CameraInstance& ci, Camera c) const {
+    const std::string who = "camera " + camera_label(ci);
+    const json& given = top("cameras")[size_t(ci.camera)].value("orthographic", json::object());
+    const auto& o = model_.cameras[size_t(ci.camera)].orthographic;
+    for (const char* k : {"xmag", "ymag"}) {
+      if (!given.contains(k)) fail(who + ": orthographic." + k + " is missing (required: half the view's extent in metres)");
+      const double v = given[k].get<double>();
+      if (!(v > 0.0 && v <= kMaxCoordinate))
+        fail(who + ": orthographic." + k + " must lie in (0, 1e18] metres, got " + given[k].dump());
+    }
+    const double aspect = o.xmag / o.ymag;
+    if (!(aspect >= kMinAspect && aspect <= kMaxAspect))
+      fail(who + ": orthographic xmag / ymag must lie in [1e-4, 1e4], got " + std::to_string(aspect));
+    if (given.contains("znear") && !(o.znear >= 0.0 && o.znear <= kMaxCoordinate))
+      fail(who + ": orthographic.znear must lie in [0, 1e18], got " + given["znear"].dump());
+    if (given.contains("zfar") && !(o.zfar > o.znear))
+      fail(who + ": orthographic.zfar must be greater than znear, got " + given["zfar"].dump());
+    c.projection = CameraProjection::kOrthographic;
+    c.ymag = float(o.ymag);
+    c.aspect_ratio = float(aspect);
+    c.znear = float(o.znear);
+    return c;
+  }
+
+  // The camera of a scene without one: from the +Z side looking down -Z (glTF's front view,
+  // +Y up) at the centre of the bounding box, with a 40° vertical field of view, as close as
+  // the box allows: its nearest face (z = hi.z) spans kFramingFill of the image's width or
+  // height, whichever is limiting, so the whole box lies inside the image.
   Camera framing_camera() const {
     Bounds3 b = scene_.bounds();
-    glm::dvec3 centre(0.0);
-    double radius = 1.0;
+    glm::dvec3 centre(0.0), half(0.0);
     if (!b.empty()) {
       centre = 0.5 * (glm::dvec3(b.lo) + glm::dvec3(b.hi));
-      radius = 0.5 * glm::length(glm::dvec3(b.hi) - glm::dvec3(b.lo));
-      if (!(radius > 0.0)) radius = 1.0;
+      half = 0.5 * (glm::dvec3(b.hi) - glm::dvec3(b.lo));
     }
     const double aspect = options_.default_aspect > 0.0f ? double(options_.default_aspect) : 1.0;
-    const double half_v = 0.5 * kFramingYfov;
-    const double half_h = std::atan(std::tan(half_v) * aspect);
-    const double distance = radius / std::sin(std::min(half_v, half_h));
+    const double tan_v = std::tan(0.5 * kFramingYfov), tan_h = tan_v * aspect;
+    constexpr double kFramingFill = 0.9;
+    double across = std::max(half.x / tan_h, half.y / tan_v) / kFramingFill;
+    // a box without width or height (a point, a line along z): as if it were a unit sphere
+    if (!(across > 0.0)) across = 1.0 / std::sin(std::atan(std::min(tan_v, tan_h)));
+    const double distance = half.z + across;
     Camera c;
     c.name = "default";
     c.position = glm::vec3(centre + glm::dvec3(0.0, 0.0, distance));
@@ -1637,15 +1678,12 @@ class Loader {
   }
 
   void choose_camera() {
-    for (const auto& ci : cameras_)
-      if (model_.cameras[size_t(ci.camera)].type == "perspective") (void)make_camera(ci);
+    for (const auto& ci : cameras_) (void)make_camera(ci);  // every camera placed is checked
     if (!options_.camera_name.empty()) {
       for (const auto& ci : cameras_) {
         const auto& cam = model_.cameras[size_t(ci.camera)];
         const auto& node = model_.nodes[size_t(ci.node)];
         if (cam.name != options_.camera_name && node.name != options_.camera_name) continue;
-        if (cam.type != "perspective")
-          fail("camera " + camera_label(ci) + ": orthographic cameras are not supported");
         scene_.camera = make_camera(ci);
         return;
       }
@@ -1654,12 +1692,9 @@ class Loader {
       fail("no camera named '" + options_.camera_name + "'; " +
            (list.empty() ? std::string("the scene has no cameras") : "available cameras: " + list));
     }
-    for (const auto& ci : cameras_) {
-      if (model_.cameras[size_t(ci.camera)].type == "perspective") {
-        scene_.camera = make_camera(ci);
-        return;
-      }
-      warn("camera " + camera_label(ci) + ": orthographic cameras are not supported; skipped");
+    if (!cameras_.empty()) {  // the first camera met in node order, perspective or orthographic
+      scene_.camera = make_camera(cameras_.front());
+      return;
     }
     scene_.camera = framing_camera();
   }
@@ -1684,6 +1719,7 @@ class Loader {
   std::vector<std::vector<CameraFilter>> camera_filters_;  // per glTF camera (STOKES_camera)
   std::vector<CameraSensor> camera_sensors_;                   // per glTF camera (STOKES_camera.sensor)
   std::vector<std::optional<CameraResponse>> camera_responses_;  // per glTF camera (STOKES_camera.response)
+  std::vector<CameraLens> camera_lenses_;  // per glTF camera (STOKES_camera.aperture_radius, focus_distance)
   std::map<int, std::string> axis_field_;                  // polarizer/retarder material -> its axis field
   struct PrimitiveRange {
     size_t first, end;  // scene_.triangles [first, end)

@@ -152,7 +152,11 @@ struct CameraResponse {
   std::vector<double> white_balance;
 };
 
-// A pinhole camera looking down -Z of its node, +Y up (glTF convention).
+// How a camera projects (kernels/shared/wavefront_params.h: CAMERA_PERSPECTIVE, ...).
+enum class CameraProjection : uint32_t { kPerspective = 0, kOrthographic = 1 };
+
+// A camera looking down -Z of its node, +Y up (glTF convention): perspective (a pinhole,
+// or a thin lens with STOKES_camera aperture_radius) or orthographic.
 struct Camera {
   std::string name;
   glm::vec3 position{0.0f, 0.0f, 0.0f};
@@ -162,6 +166,10 @@ struct Camera {
   float yfov = 0.6911f;        // vertical field of view, radians
   float aspect_ratio = 0.0f;   // from the file; 0 = use the image's
   float znear = 0.0f;
+  CameraProjection projection = CameraProjection::kPerspective;
+  float ymag = 0.0f;             // orthographic: half the image's height (m); aspect_ratio = xmag / ymag
+  float aperture_radius = 0.0f;  // STOKES_camera thin lens (m); 0 = a pinhole
+  float focus_distance = 0.0f;   // STOKES_camera: distance along forward to the plane in focus (m)
   bool from_file = false;      // false: made up to frame the scene's bounds
   std::vector<CameraFilter> filters;  // in order from the scene toward the sensor
   CameraSensor sensor;                // STOKES_camera "sensor"; type kNone: none

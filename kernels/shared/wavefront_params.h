@@ -6,7 +6,12 @@
  *   max_depth    scattering events along a path at most; 0 = emitters seen directly only
  *   width/height the image in pixels
  *   cam_*        the camera: origin, forward, right and up scaled by tan(fov/2) (and the
- *                aspect ratio for right), so pixel (x, y) looks along forward + sx right + sy up
+ *                aspect ratio for right), so pixel (x, y) looks along forward + sx right + sy up;
+ *                orthographic: right and up scaled by the half-width and half-height (m), the
+ *                ray of (sx, sy) starting at origin + sx right + sy up along forward
+ *   cam_projection  CAMERA_PERSPECTIVE or CAMERA_ORTHOGRAPHIC (below)
+ *   cam_aperture    the thin lens's aperture radius (m); 0 = a pinhole
+ *   cam_focus       the distance along forward to the plane in focus (m; used when cam_aperture > 0)
  * Film (host/render/device_film.h), sums over the samples so far:
  *   film_bands     STOKES_ROWS × band_count floats per pixel, band b of component c of pixel
  *                  p at (p·ROWS + c)·band_count + b: band averages of radiance
@@ -29,7 +34,13 @@
   X(cam_origin, float4)      \
   X(cam_forward, float4)     \
   X(cam_right, float4)       \
-  X(cam_up, float4)
+  X(cam_up, float4)          \
+  X(cam_projection, uint)    \
+  X(cam_aperture, float)     \
+  X(cam_focus, float)
+
+/* cam_projection (host: CameraProjection, host/scene/scene.h) */
+enum { CAMERA_PERSPECTIVE = 0, CAMERA_ORTHOGRAPHIC = 1 };
 
 #define STOKES_FILM_FIELDS(X)      \
   X(film_bands, global float*)     \
