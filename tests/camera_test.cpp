@@ -390,6 +390,15 @@ TEST(CameraInfo, PrintsTypeFieldAspectLensAndResolution) {
   r = test::run_command(test::stokes_cli() + " info '" + test::write_json(dir / "info_ortho.gltf", ortho).string() + "'");
   for (const char* part : {"orthographic, xmag 3 m, ymag 1.5 m", "renders at 512x256"})
     EXPECT_TRUE(contains(r.output, part)) << "no '" << part << "' in\n" << r.output;
+
+  // the camera's filters, in order from the scene toward the sensor
+  const fs::path filters = fs::path(STOKES_SOURCE_DIR) / "docs" / "examples" / "camera_filters.gltf";
+  r = test::run_command(test::stokes_cli() + " info '" + filters.string() + "' --camera circular");
+  const size_t retarder = r.output.find("filter 0: retarder, fast axis at 45 deg, retardance 90 deg at 550 nm"),
+               polarizer = r.output.find("filter 1: polarizer, axis at 0 deg");
+  EXPECT_NE(retarder, std::string::npos) << r.output;
+  EXPECT_NE(polarizer, std::string::npos) << r.output;
+  EXPECT_LT(retarder, polarizer) << r.output;
 }
 
 // ---- bad input --------------------------------------------------------------------------------

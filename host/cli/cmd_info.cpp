@@ -21,8 +21,31 @@ void print_camera_section(const Camera& c, const std::optional<std::string>& res
   ImageSize size = default_image_size(c);
   if (res) parse_resolution(*res, &size.width, &size.height);
   std::printf("    %s\n", describe_camera_optics(c, size.width, size.height).c_str());
-  std::printf("    renders at %dx%d%s%s\n", size.width, size.height, res ? " (--res)" : " without --res",
-              c.filters.empty() ? "" : (", " + std::to_string(c.filters.size()) + " filter(s)").c_str());
+  std::printf("    renders at %dx%d%s\n", size.width, size.height, res ? " (--res)" : " without --res");
+  // STOKES_camera filters, from the scene toward the sensor; angles from the image's horizontal
+  constexpr double kDeg = 57.29577951308232;
+  for (size_t i = 0; i < c.filters.size(); ++i) {
+    const CameraFilter& f = c.filters[i];
+    std::printf("    filter %zu: %s", i, material_type_name(f.type));
+    if (f.type == MaterialType::kPolarizer) {
+      std::printf(", axis at %g deg, transmittance %g at 560 nm", f.angle_rad * kDeg, f.transmittance(560.0));
+      if (f.extinction_ratio > 0) std::printf(", extinction ratio %g", f.extinction_ratio);
+    } else if (f.type == MaterialType::kRetarder) {
+      std::printf(", fast axis at %g deg, retardance %g deg", f.angle_rad * kDeg, f.retardance_rad * kDeg);
+      if (f.retardance_wavelength > 0) std::printf(" at %g nm", f.retardance_wavelength);
+    } else if (f.type == MaterialType::kRotator) {
+      std::printf(", by %g deg", f.rotation_rad * kDeg);
+    } else {
+      std::printf(", transmittance %g at 560 nm", f.transmittance(560.0));
+    }
+    std::printf("\n");
+  }
+  if (c.sensor.type != SensorType::kNone) std::printf("    sensor %s\n", sensor_type_name(c.sensor.type));
+  if (c.response) {
+    std::string channels;
+    for (const std::string& ch : c.response->channels) channels += (channels.empty() ? "" : ", ") + ch;
+    std::printf("    spectral response: %s\n", channels.c_str());
+  }
 }
 
 }  // namespace
