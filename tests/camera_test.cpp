@@ -140,6 +140,20 @@ TEST(CameraAspect, SquarePerspectiveRendersSquare) {
   expect_markers(img, kSquareMarkers, false, std::tan(0.5 * kYfov), "1:1 at 256x256");
 }
 
+// Without --res a polarisation sensor gets whole superpixels: a 3:2 camera renders at
+// 512x340 (not 512x341, which a mosaic of 2x2 cells cannot tile), with no aspect warning.
+TEST(CameraAspect, SensorMosaicGetsWholeSuperpixelsWithoutRes) {
+  const fs::path dir = temp_dir();
+  const fs::path scene = test::write_json(
+      dir / "three_two.gltf", marker_scene(CameraPose{}, kSquareMarkers, 0.08, perspective_camera(kYfov, 1.5)));
+  const test::CommandResult r = test::run_command(test::stokes_cli() + " render '" + scene.string() + "' -o '" +
+                                                  (dir / "three_two.exr").string() +
+                                                  "' --quiet --spp 1 --max-depth 0 --sensor polcam-mono");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "512x340")) << r.output;
+  EXPECT_FALSE(contains(r.output, "aspect ratio")) << r.output;
+}
+
 // A --res of another aspect: yfov is kept, the horizontal field follows the image (the 2:1
 // camera at 1:1 sees what a 1:1 camera of its yfov sees), with a warning that says so.
 TEST(CameraAspect, OtherAspectKeepsYfovAndWarns) {
@@ -286,6 +300,27 @@ TEST(CameraThinLens, FocusesAtFocusDistanceAndBlursByTheCircleOfConfusion) {
                 z, c, w, w_want, worst, worst_se);
     if (z == kFocus) EXPECT_LT(w, 1.0) << "the plane in focus is sharp (the pixel's box alone: 0.8 px)";
   }
+}
+
+// The lens's rays are the same paths whichever way a pass runs: the wavefront stages
+// (generate.cl) and the path kernel (trace.cl) give the same image bit for bit.
+TEST(CameraThinLens, StagesAndPathKernelGiveTheSameImage) {
+  const fs::path dir = temp_dir();
+  const Scene scene = load_gltf(test::write_json(
+      dir / "lens_schedules.gltf",
+      half_plane_scene(1.0, lens_camera({{"aperture_radius", kAperture}, {"focus_distance", kFocus}}))));
+  std::vector<FilmImage> films;
+  for (StageFusion fusion : {StageFusion::kSeparate, StageFusion::kFused}) {
+    RenderSettings rs;
+    rs.width = rs.height = 24;
+    rs.max_depth = 0;
+    rs.fusion = fusion;
+    Renderer r(test::test_device(), scene, rs);
+    for (int p = 0; p < 4; ++p) r.render_pass();
+    films.push_back(r.film());
+  }
+  ASSERT_EQ(films[0].xyz.size(), films[1].xyz.size());
+  for (size_t i = 0; i < films[0].xyz.size(); ++i) ASSERT_EQ(films[0].xyz[i], films[1].xyz[i]) << "value " << i;
 }
 
 // The camera filters behind an orthographic thin lens: a polariser at 30° from the image's
@@ -463,6 +498,10 @@ TEST(CameraImage, DefaultSizeAndAspectCheck) {
   c.aspect_ratio = 0.5f;
   EXPECT_EQ(default_image_size(c).width, 256);
   EXPECT_EQ(default_image_size(c).height, 512);
+  c.aspect_ratio = 1.5f;  // for a polarisation sensor's mosaic: whole 4x4 superpixels
+  EXPECT_EQ(default_image_size(c).height, 341);
+  EXPECT_EQ(default_image_size(c, 4).height, 340);
+  EXPECT_EQ(default_image_size(c, 4).width, 512);
   c.aspect_ratio = 1.3333f;  // four digits, as exporters write it
   EXPECT_TRUE(image_keeps_camera_aspect(c, 640, 480));
   EXPECT_TRUE(image_keeps_camera_aspect(c, 1024, 768));

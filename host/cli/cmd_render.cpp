@@ -216,8 +216,10 @@ int cmd_render(const std::vector<std::string>& argv_given) {
   lo.default_aspect = (float)rs.width / rs.height;
   lo.max_triangles = uint64_t(args.integer_or("--max-triangles", long(LoadOptions::kDefaultMaxTriangles), 1, 1000000000L));
   Scene scene = load_gltf(scene_path, lo);
-  if (!res_given) {
-    const ImageSize size = default_image_size(scene.camera);
+  if (!res_given) {  // a polarisation sensor's mosaic: whole 4x4 superpixels (2x2 cells for mono)
+    const bool mosaic =
+        sensor_option ? *sensor_option != SensorType::kNone : scene.camera.sensor.type != SensorType::kNone;
+    const ImageSize size = default_image_size(scene.camera, mosaic ? 4 : 1);
     rs.width = size.width;
     rs.height = size.height;
   }
@@ -237,7 +239,8 @@ int cmd_render(const std::vector<std::string>& argv_given) {
   bool condensed = false;
   const std::vector<std::string> warnings = scene_warnings(scene, verbose, &condensed);
   print_warnings(warnings, condensed);
-  if (const std::string w = camera_aspect_warning(scene.camera, rs.width, rs.height); !w.empty())
+  if (const std::string w = res_given ? camera_aspect_warning(scene.camera, rs.width, rs.height) : "";
+      !w.empty())
     print_warnings({scene_path.string() + ": " + w}, false);
   if (polvis && has_polariser(scene.camera))
     std::fprintf(stderr,

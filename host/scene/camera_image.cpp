@@ -23,13 +23,15 @@ double camera_aspect(const Camera& camera) {
   return camera.aspect_ratio > 0.0f ? double(camera.aspect_ratio) : 0.0;
 }
 
-ImageSize default_image_size(const Camera& camera) {
+ImageSize default_image_size(const Camera& camera, int multiple) {
   const double a = camera_aspect(camera);
+  const int m = std::max(1, multiple);
+  auto side = [&](double exact) { return std::max(m, int(std::lround(exact / m)) * m); };
   ImageSize s{kDefaultImageLongSide, kDefaultImageLongSide};
   if (a > 1.0)
-    s.height = std::max(1, int(std::lround(kDefaultImageLongSide / a)));
+    s.height = side(kDefaultImageLongSide / a);
   else if (a > 0.0 && a < 1.0)
-    s.width = std::max(1, int(std::lround(kDefaultImageLongSide * a)));
+    s.width = side(kDefaultImageLongSide * a);
   return s;
 }
 

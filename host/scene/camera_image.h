@@ -21,7 +21,9 @@ double camera_aspect(const Camera& camera);
 
 // Without --res: the camera's aspect with the longer side kDefaultImageLongSide, the
 // shorter one rounded to whole pixels (at least 1); square for a camera without an aspect.
-ImageSize default_image_size(const Camera& camera);
+// `multiple` > 1: the shorter side rounded to a multiple of it instead (a polarisation
+// sensor's mosaic needs whole 2x2 cells or 4x4 superpixels).
+ImageSize default_image_size(const Camera& camera, int multiple = 1);
 
 // Whether width x height has the camera's aspect up to the rounding to whole pixels
 // (|width − height·a| ≤ 0.5 or |height − width/a| ≤ 0.5); true for a camera without one.
