@@ -434,6 +434,10 @@ TEST(CameraInfo, PrintsTypeFieldAspectLensAndResolution) {
   EXPECT_NE(retarder, std::string::npos) << r.output;
   EXPECT_NE(polarizer, std::string::npos) << r.output;
   EXPECT_LT(retarder, polarizer) << r.output;
+  // and the cameras --camera can pick
+  EXPECT_TRUE(contains(r.output, "cameras in the scene (--camera NAME): 'horizontal' (node 'camera horizontal'), "
+                                 "perspective; 'vertical'"))
+      << r.output;
 }
 
 // ---- bad input --------------------------------------------------------------------------------

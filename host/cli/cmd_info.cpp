@@ -107,6 +107,12 @@ int cmd_info(const std::vector<std::string>& argv) {
               c.from_file ? "" : " (framing the scene)", c.position.x, c.position.y, c.position.z, c.forward.x,
               c.forward.y, c.forward.z);
   print_camera_section(c, res);
+  if (scene.cameras_placed.size() > 1) {  // what --camera can pick
+    std::printf("    cameras in the scene (--camera NAME):");
+    for (size_t i = 0; i < scene.cameras_placed.size(); ++i)
+      std::printf("%s %s", i ? ";" : "", scene.cameras_placed[i].c_str());
+    std::printf("\n");
+  }
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& m = scene.materials[i];
     std::printf("  material %zu '%s': %s%s\n", i, m.name.c_str(), material_type_name(m.type),

@@ -1678,7 +1678,10 @@ class Loader {
   }
 
   void choose_camera() {
-    for (const auto& ci : cameras_) (void)make_camera(ci);  // every camera placed is checked
+    for (const auto& ci : cameras_) {  // every camera placed is checked
+      (void)make_camera(ci);
+      scene_.cameras_placed.push_back(camera_label(ci) + ", " + model_.cameras[size_t(ci.camera)].type);
+    }
     if (!options_.camera_name.empty()) {
       for (const auto& ci : cameras_) {
         const auto& cam = model_.cameras[size_t(ci.camera)];

@@ -199,6 +199,9 @@ struct Scene {
   std::vector<Texture> textures;
   std::vector<PunctualLight> lights;
   Camera camera;
+  // Every camera the scene's nodes place, in node order, as --camera names them:
+  // "'name' (node 'node')", with "perspective" or "orthographic" (stokes info lists them).
+  std::vector<std::string> cameras_placed;
 
   // STOKES_environment at the scene root: constant radiance from every direction.
   std::optional<Spectrum> environment;
