@@ -16,7 +16,10 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <system_error>
 #include <vector>
+
+#include <unistd.h>
 
 #include "common/error.h"
 #include "film/exr_reader.h"
@@ -35,10 +38,18 @@ using test::LuminanceImage;
 
 constexpr double kPi = 3.14159265358979323846;
 
+// One directory for the test's files, removed when the process ends.
+struct TempDirectory {
+  fs::path path = fs::temp_directory_path() / ("stokes_camera_test_" + std::to_string(::getpid()));
+  TempDirectory() { fs::create_directories(path); }
+  ~TempDirectory() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
 fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("stokes_camera_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  static TempDirectory d;
+  return d.path;
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
