@@ -77,7 +77,7 @@ distinct_errors() {
 # and the configurations the scenes alone do not reach. A render must exit 0, drop no
 # sample and trace no invalid ray.
 renders=()
-for f in scenes/*.gltf docs/examples/*.gltf; do renders+=("$(basename "$f" .gltf)|$f"); done
+for f in scenes/*.gltf docs/examples/*.gltf tests/data/cameras/thin_lens.gltf tests/data/cameras/orthographic.gltf; do renders+=("$(basename "$f" .gltf)|$f"); done
 renders+=("glass-stokes|scenes/glass.gltf --stokes" "states-stokes-polvis|scenes/states.gltf --stokes --polvis"
           "cornell_fluorescent-stokes|scenes/cornell_fluorescent.gltf --stokes"
           "cornell-n4|scenes/cornell.gltf --wavelengths 4" "metals_glass-n16|scenes/metals_glass.gltf --wavelengths 16"

@@ -27,13 +27,17 @@ bool finite_unit(const glm::vec3& v) {
 void check_camera(const stokes::Camera& c) {
   const bool ok = std::isfinite(c.position.x) && std::isfinite(c.position.y) &&
                   std::isfinite(c.position.z) && finite_unit(c.forward) && finite_unit(c.up) &&
-                  finite_unit(c.right) && c.yfov > 0.0f && c.yfov < 3.1416f;
+                  finite_unit(c.right) && c.yfov > 0.0f && c.yfov < 3.1416f &&
+                  (c.projection != stokes::CameraProjection::kOrthographic ||
+                   (std::isfinite(c.ymag) && c.ymag > 0.0f)) &&
+                  std::isfinite(c.aperture_radius) && c.aperture_radius >= 0.0f &&
+                  std::isfinite(c.focus_distance) && c.focus_distance >= 0.0f;
   if (!ok) {
     std::fprintf(stderr,
                  "stokes fuzz: load_gltf accepted an unusable camera '%s': position (%g, %g, %g) "
-                 "forward (%g, %g, %g) up (%g, %g, %g) yfov %g\n",
+                 "forward (%g, %g, %g) up (%g, %g, %g) yfov %g ymag %g aperture %g focus %g\n",
                  c.name.c_str(), c.position.x, c.position.y, c.position.z, c.forward.x, c.forward.y,
-                 c.forward.z, c.up.x, c.up.y, c.up.z, c.yfov);
+                 c.forward.z, c.up.x, c.up.y, c.up.z, c.yfov, c.ymag, c.aperture_radius, c.focus_distance);
     std::abort();
   }
 }
