@@ -171,9 +171,11 @@ long samples_of(const fs::path& exr) { return (long)read_exr(exr).image.samples_
 
 TEST(ShardMerge, AnInterruptedShardMergesWithItsOwnSampleCount) {
   TempDir dir("stokes-shard-partial");
-  // a render of samples [0, 10^6) stopped by Ctrl-C after k passes holds [0, k)
+  // a render of samples [0, 10^6) stopped by Ctrl-C after k passes holds [0, k); the Ctrl-C
+  // comes 5 s in, so that the kernels are surely built and the render under way on a loaded
+  // machine (a Ctrl-C before the render starts ends the process without output, by design)
   const std::string line = quote(test::stokes_cli()) + " render " + quote(kLit) + " -o " + quote(dir / "cut.exr") +
-                           " --res 8x8 --spp 1000000 --quiet & pid=$!; sleep 1; kill -INT $pid; wait $pid";
+                           " --res 8x8 --spp 1000000 --quiet & pid=$!; sleep 5; kill -INT $pid; wait $pid";
   const auto cut = test::run_command(line);
   ASSERT_EQ(cut.status, 130) << cut.output;
   const long k = samples_of(dir / "cut.exr");
