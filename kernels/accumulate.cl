@@ -7,9 +7,20 @@
  * queue order.
  *
  * The batch estimator of ∫ g(λ) dλ is Σ_k g(λ_k) / (N p(λ_k)) (stratified importance
- * sampling, wavelength.h). Band b of width Δ receives the band average (1/Δ)∫_b L dλ;
- * XYZ receives ∫ L x̄ dλ / ∫ ȳ dλ (a constant spectral radiance 1 has Y = 1).
- * With Stokes output every pixel holds STOKES_ROWS components (S0..S3) of both.
+ * sampling, wavelength.h). XYZ receives ∫ L x̄ dλ / ∫ ȳ dλ (a constant spectral radiance 1
+ * has Y = 1) that way.
+ *
+ * The bands are a ratio of two such sums over the same lanes: with w_k = 1 / (N p(λ_k)) and
+ * [k ∈ b] the lanes that fell in band b of width Δ, band b of a pixel receives
+ * Σ w_k L_k [k ∈ b] / Δ in film_bands and Σ w_k [k ∈ b] / Δ in film_band_weights (every
+ * lane, whatever it carries: a path that brought nothing still tells how much of the band
+ * was sampled), and its estimate is their quotient, formed on the host once the films are
+ * combined (host/film/band_estimator.h). Over n samples the first sum divided by n is the
+ * unbiased estimate of the band average (1/Δ)∫_b L dλ and the second converges to 1, so
+ * the quotient converges to the band average; a spectrum flat over the band gives its
+ * value exactly at any sample count, so a band carries the noise of the transport and not
+ * that of the wavelength draw (docs/rendering.md, "Spectral bands"). The weights are
+ * shared by the STOKES_ROWS components (S0..S3).
  *
  * A sample any of whose additions (any wavelength, any Stokes component) is NaN or
  * infinite is left out whole and counted (film_counters[FILM_NONFINITE_SAMPLES]): the film
@@ -90,6 +101,16 @@ inline void film_add(uint pixel, int c, const FilmLanes* fl, const FilmAdd* a, W
   film_xyz[o + 2] += a->z * inv_y_integral;
 }
 
+/* The wavelength weights w_k / Δ of a sample that was added, to the bands its lanes fell
+ * in (once per sample, for every lane: the denominators of the band estimates). */
+inline void film_add_weights(uint pixel, const FilmLanes* fl, WAVEFRONT_PARAMS) {
+  global float* weights = film_band_weights + (size_t)pixel * band_count;
+  float w[STOKES_NWL];
+  vstoreN(fl->inv_np, 0, w);
+  for (int k = 0; k < STOKES_NWL; ++k)
+    if (fl->band[k] >= 0 && fl->band[k] < band_count && isfinite(w[k])) weights[fl->band[k]] += w[k] / band_step;
+}
+
 /* A sample with a value that is not finite: not added (neither its radiance nor its count:
  * the pixel's mean is over the samples that were; host/render/device_film.cpp), counted. */
 inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NONFINITE_SAMPLES]); }
@@ -125,6 +146,7 @@ kernel void accumulate_film(WAVEFRONT_PARAMS) {
     return;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
+  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
 }
 
@@ -164,6 +186,7 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
     return;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
+  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
 }
 #endif

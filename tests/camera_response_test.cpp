@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "film/band_estimator.h"
 #include "film/camera_response.h"
 #include "support/run_command.h"
 
@@ -105,9 +106,12 @@ TEST(CameraResponse, RenderWritesRawChannelsFromTheBandsInsteadOfSrgb) {
   for (size_t p = 0; p < 64; ++p)
     for (int c = 0; c < 3; ++c) {
       const Spectrum resp = box(lo[c], lo[c] + 100);
-      double expect = 0;  // the pixel's own S0 bands through the response
+      // the pixel's own unbiased S0 bands (the band estimate times its coverage, linear in
+      // the film as XYZ is: film/band_estimator.h) through the response
+      double expect = 0;
       for (int b = 0; b < 40; ++b)
-        expect += resp.integral(380 + 10 * b, 390 + 10 * b) * e.channels.at(spectral_channel_name(0, 385 + 10 * b))[p];
+        expect += resp.integral(380 + 10 * b, 390 + 10 * b) * e.channels.at(spectral_channel_name(0, 385 + 10 * b))[p] *
+                  e.channels.at(coverage_channel_name(385 + 10 * b))[p];
       const float got = e.channels.at(c == 0 ? "R" : c == 1 ? "G" : "B")[p];
       EXPECT_NEAR(got, expect, 1e-5 * expect);
       mean[c] += got / 64;

@@ -29,6 +29,7 @@
 
 #include "common/error.h"
 #include "support/expect_error.h"
+#include "film/band_estimator.h"
 #include "film/film.h"
 #include "spectra/colour.h"
 #include "support/run_command.h"
@@ -683,6 +684,73 @@ TEST(Atomic, NewFilesHaveOrdinaryPermissions) {
                   fs::perms::others_read)
         << n;
   }
+}
+
+// resolve_bands: the band estimates from the film's sums (kernels/accumulate.cl,
+// film/band_estimator.h).
+
+TEST(ResolveBands, DividesEachSampledBandByItsWeight) {
+  const float sums[3] = {2.0f, 3.0f, 0.5f}, weights[3] = {4.0f, 1.5f, 0.25f};
+  float out[3];
+  resolve_bands(sums, weights, 3, out);
+  EXPECT_FLOAT_EQ(out[0], 0.5f);
+  EXPECT_FLOAT_EQ(out[1], 2.0f);
+  EXPECT_FLOAT_EQ(out[2], 2.0f);
+}
+
+TEST(ResolveBands, FillsUnsampledBandsFromTheirSampledNeighbours) {
+  // sampled: band 2 (value 1) and band 5 (value 4); 0, 1 before, 3, 4 between, 6 after
+  const float sums[7] = {0, 0, 2.0f, 0, 0, 8.0f, 0}, weights[7] = {0, 0, 2.0f, 0, 0, 2.0f, 0};
+  float out[7];
+  resolve_bands(sums, weights, 7, out);
+  EXPECT_FLOAT_EQ(out[0], 1.0f);
+  EXPECT_FLOAT_EQ(out[1], 1.0f);
+  EXPECT_FLOAT_EQ(out[2], 1.0f);
+  EXPECT_FLOAT_EQ(out[3], 2.0f);
+  EXPECT_FLOAT_EQ(out[4], 3.0f);
+  EXPECT_FLOAT_EQ(out[5], 4.0f);
+  EXPECT_FLOAT_EQ(out[6], 4.0f);
+}
+
+TEST(ResolveBands, APixelWithNoSampleIsZero) {
+  const float sums[4] = {0, 0, 0, 0}, weights[4] = {0, 0, 0, 0};
+  float out[4] = {9, 9, 9, 9};
+  resolve_bands(sums, weights, 4, out);
+  for (float v : out) EXPECT_EQ(v, 0.0f);
+}
+
+TEST(ResolveBands, AnUnsampledBandBorrowsTheSumsOfTheNearestSquare) {
+  // 5 × 1 pixels, one band: sampled at pixels 0 (sum 1, weight 1) and 4 (sum 6, weight 2);
+  // pixel 1 borrows from its 3 × 3 square (pixel 0 only), pixel 2 from its 5 × 5 (0 and 4:
+  // (1 + 6) / (1 + 2)), pixel 3 from its 3 × 3 (pixel 4); a pixel with no sample stays 0
+  const std::vector<float> sums = {1, 0, 0, 0, 6}, weights = {1, 0, 0, 0, 2};
+  const std::vector<float> out = resolve_band_image(5, 1, 1, 1, sums, weights, {});
+  EXPECT_FLOAT_EQ(out[0], 1.0f);
+  EXPECT_FLOAT_EQ(out[1], 1.0f);
+  EXPECT_FLOAT_EQ(out[2], 7.0f / 3.0f);
+  EXPECT_FLOAT_EQ(out[3], 3.0f);
+  EXPECT_FLOAT_EQ(out[4], 3.0f);
+  const std::vector<float> none = resolve_band_image(5, 1, 1, 1, sums, weights, {false, true, false, false, false});
+  EXPECT_EQ(none[1], 0.0f);
+  EXPECT_FLOAT_EQ(none[2], 7.0f / 3.0f);
+}
+
+TEST(ResolveBands, TheCoverageIsWrittenAsChannelsOfItsOwn) {
+  ScratchDir dir;
+  FilmImage im = test_image(3, 2, BandLayout{400, 700, 100});
+  im.band_coverage.resize(im.s0.size());
+  for (size_t i = 0; i < im.band_coverage.size(); ++i) im.band_coverage[i] = 0.25f * float(i % 5);
+  write_exr(dir.path / "c.exr", im);
+  const ReadBack r = read_exr(dir.path / "c.exr");
+  EXPECT_EQ(coverage_channel_name(550), "stokes.coverage.550,000000nm");
+  for (int b = 0; b < 3; ++b) {
+    const std::string name = coverage_channel_name(im.bands.centre(b));
+    ASSERT_EQ(r.channels.count(name), 1u) << name;
+    for (size_t p = 0; p < 6; ++p) EXPECT_EQ(r.channels.at(name)[p], im.band_coverage[p * 3 + size_t(b)]) << name;
+  }
+  // a --half image has the same channels, as halves
+  write_exr(dir.path / "h.exr", im, {}, ExrPixels::kHalf);
+  EXPECT_EQ(read_exr(dir.path / "h.exr").channels.count(coverage_channel_name(450)), 1u);
 }
 
 }  // namespace

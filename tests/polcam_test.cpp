@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "film/band_estimator.h"
 #include "film/sensor.h"
 #include "spectra/colour.h"
 #include "support/run_command.h"
@@ -101,12 +102,16 @@ std::vector<double> band_weights(const Spectrum& s, double norm) {
   return w;
 }
 
+// (the bands' unbiased estimate, the band times its coverage: the sensor integrates those,
+// linear in the film as XYZ is; film/band_estimator.h)
 double spectral_channel(const Exr& e, int component, const std::vector<double>& w, size_t p) {
   double v = 0;
   for (size_t b = 0; b < w.size(); ++b) {
     const auto it = e.channels.find(spectral_channel_name(component, 385 + 10.0 * double(b)));
-    if (it == e.channels.end()) ADD_FAILURE() << "no channel " << spectral_channel_name(component, 385 + 10.0 * double(b));
-    else v += w[b] * it->second[p];
+    const auto cov = e.channels.find(coverage_channel_name(385 + 10.0 * double(b)));
+    if (it == e.channels.end() || cov == e.channels.end())
+      ADD_FAILURE() << "no channel " << spectral_channel_name(component, 385 + 10.0 * double(b)) << " or its coverage";
+    else v += w[b] * it->second[p] * cov->second[p];
   }
   return v;
 }

@@ -270,5 +270,84 @@ TEST(ShardMerge, PixelsThatDroppedSamplesAreWeightedByTheSamplesTheyKept) {
   EXPECT_EQ(m.layers.channels[0].second, (std::vector<float>{3.0f, 4.0f}));
 }
 
+// The bands are a ratio estimate (film/band_estimator.h): a merge combines each image's
+// unbiased estimate s0 × coverage and its coverage (channels stokes.coverage.<λ>nm) and
+// resolves the ratio from the totals. Written directly: pixel 0's band 0 is 2 at coverage
+// 0.5 in one image and 4 at coverage 1.5 in the other, 2 samples each: the ratio of all
+// four samples is (2·0.5 + 4·1.5) / (0.5 + 1.5) = 3.5, not the mean 3 of the two ratios;
+// pixel 1's band 0 was not sampled in the first image (coverage 0, its value 9 borrowed
+// from elsewhere): the second image's value alone.
+TEST(ShardMerge, RatioBandsMergeByTheirCoverage) {
+  TempDir dir("stokes-shard-ratio");
+  auto part = [&](const std::string& name, std::vector<float> s0, std::vector<float> coverage, uint64_t first) {
+    FilmImage img;
+    img.width = 2;
+    img.height = 1;
+    img.bands = BandLayout::parse("400:700:100");
+    img.s0 = std::move(s0);
+    img.band_coverage = std::move(coverage);
+    img.xyz.assign(2 * 3, 1.0f);
+    img.samples_per_pixel = img.samples_requested = 2;
+    img.metadata[kSampleRangesAttribute] = SampleRanges(first, first + 2).spec();
+    write_exr(dir / name, img);
+  };
+  part("a.exr", {2, 1, 1, 9, 1, 1}, {0.5f, 1, 1, 0, 1, 1}, 0);
+  part("b.exr", {4, 1, 1, 5, 1, 1}, {1.5f, 1, 1, 1, 1, 1}, 2);
+  ASSERT_EQ(read_exr(dir / "a.exr").image.band_coverage, (std::vector<float>{0.5f, 1, 1, 0, 1, 1}));
+  const auto r = stokes("merge " + quote(dir / "a.exr") + " " + quote(dir / "b.exr") + " -o " + quote(dir / "m.exr"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const ExrImage m = read_exr(dir / "m.exr");
+  EXPECT_FLOAT_EQ(m.image.s0[0], 3.5f);
+  EXPECT_FLOAT_EQ(m.image.s0[3], 5.0f);
+  EXPECT_FLOAT_EQ(m.image.s0[1], 1.0f);
+  // the merged coverage: the mean over the samples, for the next merge
+  EXPECT_FLOAT_EQ(m.image.band_coverage[0], 1.0f);
+  EXPECT_FLOAT_EQ(m.image.band_coverage[3], 0.5f);
+  // an image without coverage (written before the ratio estimator) does not merge with one
+  FilmImage old = read_exr(dir / "b.exr").image;
+  old.band_coverage.clear();
+  old.metadata[kSampleRangesAttribute] = SampleRanges(4, 6).spec();
+  write_exr(dir / "old.exr", old);
+  const auto refused = stokes("merge " + quote(dir / "a.exr") + " " + quote(dir / "old.exr") + " -o " +
+                              quote(dir / "refused.exr"));
+  EXPECT_EQ(refused.status, 1) << refused.output;
+  EXPECT_NE(refused.output.find("coverage"), std::string::npos) << refused.output;
+}
+
+// Shards of one sample each, 80 bands of 5 nm and 8 wavelengths a path: most bands of a
+// shard's pixel got no lane and were borrowed from neighbours or interpolated, and the
+// unsharded render borrows for fewer; the merge resolves the ratio from the shards' sums,
+// as the unsharded film does, so they are the same image (S0..S3 and the coverage).
+TEST(ShardMerge, ShardsWithBorrowedBandsMergeIntoTheUnshardedRender) {
+  TempDir dir("stokes-shard-borrowed");
+  const std::string args = " --spp 3 --bands 380:780:5" + kStokesArgs;
+  auto r = stokes("render " + quote(kPolarizer) + " -o " + quote(dir / "full.exr") + args);
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string merge = "merge";
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = "s" + std::to_string(i) + ".exr";
+    r = stokes("render " + quote(kPolarizer) + " -o " + quote(dir / name) + args + " --shard " + std::to_string(i) +
+               "/3");
+    ASSERT_EQ(r.status, 0) << r.output;
+    merge += " " + quote(dir / name);
+  }
+  const ExrImage s0 = read_exr(dir / "s0.exr"), full = read_exr(dir / "full.exr");
+  size_t borrowed = 0, lit = 0;
+  for (size_t i = 0; i < s0.image.band_coverage.size(); ++i) {
+    if (!(full.image.s0[i] > 0.0f)) continue;
+    ++lit;
+    borrowed += s0.image.band_coverage[i] == 0.0f && s0.image.s0[i] > 0.0f;
+  }
+  ASSERT_GT(lit, 0u);
+  EXPECT_GT(borrowed, lit / 2) << "a shard of 1 sample borrows most of its lit bands";
+  r = stokes(merge + " -o " + quote(dir / "merged.exr"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  expect_same_image(dir / "merged.exr", dir / "full.exr");
+  const ExrImage m = read_exr(dir / "merged.exr");
+  ASSERT_EQ(m.image.band_coverage.size(), full.image.band_coverage.size());
+  for (size_t i = 0; i < m.image.band_coverage.size(); ++i)
+    ASSERT_NEAR(m.image.band_coverage[i], full.image.band_coverage[i], 1e-5) << "coverage value " << i;
+}
+
 }  // namespace
 }  // namespace stokes

@@ -47,6 +47,9 @@ std::string mismatch(const fs::path& pa, const ExrImage& a, const fs::path& pb, 
     const std::string va = attribute_or_absent(x, key), vb = attribute_or_absent(y, key);
     if (va != vb) return differ(key, va, vb);
   }
+  if (x.band_coverage.empty() != y.band_coverage.empty())
+    return differ("the bands' coverage (channels stokes.coverage.<λ>nm, written since the ratio band estimator)",
+                  x.band_coverage.empty() ? "none" : "them", y.band_coverage.empty() ? "none" : "them");
   for (int s = 0; s < 3; ++s)
     if (a.layers.stokes[size_t(s)].empty() != b.layers.stokes[size_t(s)].empty())
       return differ("the Stokes output (--stokes)", a.layers.stokes[size_t(s)].empty() ? "S0 only" : "S0..S3",
@@ -155,6 +158,7 @@ int cmd_merge(const std::vector<std::string>& argv) {
       first = std::move(im);
       // only the header and the channel names are kept of it
       first.image.s0.clear();
+      first.image.band_coverage.assign(first.image.band_coverage.empty() ? 0 : 1, 0.0f);
       first.image.xyz.clear();
       first.rgb.clear();
       for (auto& s : first.layers.stokes) s.assign(s.empty() ? 0 : 1, 0.0f);

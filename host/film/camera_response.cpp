@@ -1,5 +1,7 @@
 #include "film/camera_response.h"
 
+#include "film/band_estimator.h"
+
 #include <cmath>
 
 #include "common/error.h"
@@ -30,12 +32,15 @@ std::vector<float> camera_raw_rgb(const SensorChannels& channels, const FilmImag
     throw Error("camera raw colour needs 1 or 3 channels and the film's bands", kExitInputError);
   for (const auto& w : channels.band_weights)
     if (w.size() != nb) throw Error("the camera response does not fit the bands", kExitInputError);
+  // the unbiased band estimates: camera raw colour is linear in the film, as XYZ is
+  // (film/band_estimator.h)
+  const std::vector<double> u = unbiased_bands(image.s0, image);
   std::vector<float> rgb(npix * 3);
   for (size_t p = 0; p < npix; ++p)
     for (size_t c = 0; c < 3; ++c) {
       const std::vector<double>& w = channels.band_weights[nc == 1 ? 0 : c];
       double v = 0.0;
-      for (size_t b = 0; b < nb; ++b) v += w[b] * image.s0[p * nb + b];
+      for (size_t b = 0; b < nb; ++b) v += w[b] * u[p * nb + b];
       rgb[p * 3 + c] = float(v);
     }
   return rgb;

@@ -3,7 +3,8 @@
 // spectral response, one curve per channel (STOKES_camera "response"), applied to the
 // film's bands instead of the CIE 1931 observer:
 //   raw_c = Σ_b L_b ∫_band b r_c(λ) dλ  (≈ ∫ L(λ) r_c(λ) dλ over the film's bands),
-// with L_b the band-averaged spectral radiance. No normalisation: a constant spectral
+// with L_b the band-averaged spectral radiance (its unbiased per-sample estimate, the band
+// times its coverage: film/band_estimator.h, linear in the film as XYZ is). No normalisation: a constant spectral
 // radiance of 1 under a response of 1 over [a, b] reads b − a. The response outside the
 // film's bands (--bands, default 380–780 nm) is not seen.
 #include <filesystem>

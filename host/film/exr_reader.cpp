@@ -11,6 +11,7 @@
 #include <set>
 
 #include "common/error.h"
+#include "film/band_estimator.h"
 #include "spectra/colour.h"
 
 namespace stokes {
@@ -85,7 +86,8 @@ ExrImage read_exr(const std::filesystem::path& path) {
         if (required) bad(path, "channel " + name + " is missing");
         return false;
       }
-      if (c->type != Imf::FLOAT) bad(path, "channel " + name + " is not 32-bit float");
+      if (c->type != Imf::FLOAT)
+        bad(path, "channel " + name + " is not 32-bit float (stokes merge and compare read 32-bit images, not --half ones)");
       if (c->xSampling != 1 || c->ySampling != 1) bad(path, "channel " + name + " is subsampled");
       wanted.insert(name);
       return true;
@@ -112,6 +114,15 @@ ExrImage read_exr(const std::filesystem::path& path) {
         const std::string name = spectral_channel_name(s, img.bands.centre(b));
         check_channel(name, true);
         add_slice(name, comp.data() + b, size_t(nb));
+      }
+    }
+    // the bands' coverage (film/band_estimator.h): all bands or none
+    if (check_channel(coverage_channel_name(img.bands.centre(0)), false)) {
+      img.band_coverage.assign(npix * size_t(nb), 0.0f);
+      for (int b = 0; b < nb; ++b) {
+        const std::string name = coverage_channel_name(img.bands.centre(b));
+        check_channel(name, true);
+        add_slice(name, img.band_coverage.data() + b, size_t(nb));
       }
     }
     out.rgb.assign(npix * 3, 0.0f);

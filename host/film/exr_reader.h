@@ -11,7 +11,8 @@
 namespace stokes {
 
 struct ExrImage {
-  // s0 and the band layout; xyz from the file's linear sRGB (R, G, B); samples_per_pixel,
+  // s0 and the band layout, band_coverage from the channels stokes.coverage.<λ>nm (empty
+  // when the file has none); xyz from the file's linear sRGB (R, G, B); samples_per_pixel,
   // samples_requested and counters from their attributes; metadata: every other
   // "stokes:*" string attribute (stokes:sampleRanges included).
   FilmImage image;

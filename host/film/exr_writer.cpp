@@ -31,6 +31,7 @@
 
 #include "common/error.h"
 #include "film/atomic_file.h"
+#include "film/band_estimator.h"
 #include "film/exr_metadata.h"
 #include "film/film.h"
 
@@ -147,6 +148,13 @@ void write_exr(const std::filesystem::path& path, const FilmImage& image,
     bad_image(path, "XYZ holds " + std::to_string(image.xyz.size()) + " floats, " +
                         std::to_string(pixels * 3) + " expected");
 
+  // the bands' coverage, for stokes merge (film/band_estimator.h); a --half image has it
+  // too (every channel as a half), though the merge reads 32-bit images only
+  const bool coverage = !image.band_coverage.empty();
+  if (!image.band_coverage.empty() && image.band_coverage.size() != spectral_size)
+    bad_image(path, "the band coverage holds " + std::to_string(image.band_coverage.size()) + " floats, " +
+                        std::to_string(spectral_size) + " expected");
+
   bool polarised = false;
   for (int s = 0; s < 3; ++s) {
     const auto& v = layers.stokes[size_t(s)];
@@ -175,7 +183,7 @@ void write_exr(const std::filesystem::path& path, const FilmImage& image,
                         std::to_string(pixels * 3) + " expected");
   const std::vector<float> rgb = layers.rgb.empty() ? image.linear_srgb() : layers.rgb;
   std::vector<ChannelView> views;
-  views.reserve(size_t(nb) * 4 + 3 + layers.channels.size());
+  views.reserve(size_t(nb) * 5 + 3 + layers.channels.size());
   for (int b = 0; b < nb; ++b)
     views.push_back({spectral_channel_name(0, image.bands.centre(b)), image.s0.data() + b,
                      size_t(nb)});
@@ -186,6 +194,9 @@ void write_exr(const std::filesystem::path& path, const FilmImage& image,
       views.push_back({spectral_channel_name(s + 1, image.bands.centre(b)), v.data() + b,
                        size_t(nb)});
   }
+  if (coverage)
+    for (int b = 0; b < nb; ++b)
+      views.push_back({coverage_channel_name(image.bands.centre(b)), image.band_coverage.data() + b, size_t(nb)});
   views.push_back({"R", rgb.data() + 0, 3});
   views.push_back({"G", rgb.data() + 1, 3});
   views.push_back({"B", rgb.data() + 2, 3});

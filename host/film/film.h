@@ -64,8 +64,18 @@ struct FilmImage {
   int width = 0, height = 0;
   BandLayout bands;
   // bands.count() floats per pixel, pixel-major: index (y*width + x)*bands.count() + b.
-  // Band-averaged spectral radiance in W·m⁻²·sr⁻¹·nm⁻¹.
+  // Band-averaged spectral radiance in W·m⁻²·sr⁻¹·nm⁻¹: the ratio estimator of
+  // docs/rendering.md, "Spectral bands" (film/band_estimator.h).
   std::vector<float> s0;
+  // bands.count() floats per pixel, laid out like s0: how much of each band the pixel's
+  // samples covered, C = Σ w_k / (n Δ) over the wavelength lanes k that fell in the band
+  // (w_k = 1 / (N p(λ_k)), n the pixel's samples, Δ the band's width); its expectation is
+  // 1, and 0 means no lane fell in the band (s0 was filled from elsewhere). s0 × C is the
+  // unbiased per-sample band estimate Σ w_k L_k / (n Δ) (0 where C is 0), linear in the
+  // samples: what merges of images add up (film/film_merge.h) and what the sensor and
+  // camera-response outputs integrate. Written as the channels stokes.coverage.<λ>nm.
+  // Empty for an image that does not come from a film (or from an EXR without them).
+  std::vector<float> band_coverage;
   // 3 floats per pixel: CIE 1931 XYZ normalised so that a constant spectral radiance of 1
   // has Y = 1 (XYZ = ∫ L x̄ dλ / ∫ ȳ dλ).
   std::vector<float> xyz;

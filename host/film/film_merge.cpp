@@ -1,5 +1,7 @@
 #include "film/film_merge.h"
 
+#include "film/band_estimator.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -13,6 +15,8 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
   const int nb = im.bands.count();
   if (im.s0.size() != npix * size_t(nb) || im.xyz.size() != npix * 3)
     throw std::invalid_argument("FilmAccumulator: an image's S0 or XYZ has the wrong size");
+  if (!im.band_coverage.empty() && im.band_coverage.size() != im.s0.size())
+    throw std::invalid_argument("FilmAccumulator: an image's band coverage has the wrong size");
   if (!pixel_samples.empty() && pixel_samples.size() != npix)
     throw std::invalid_argument("FilmAccumulator: per-pixel sample counts of the wrong size");
   for (const auto& [name, data] : l.channels)
@@ -26,6 +30,7 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
     first_layers_ = ExrLayers{};
     first_layers_.polarisation_handedness = l.polarisation_handedness;
     s0_.assign(im.s0.size(), 0.0);
+    coverage_.assign(im.band_coverage.empty() ? 0 : im.s0.size(), 0.0);
     xyz_.assign(im.xyz.size(), 0.0);
     weights_.assign(npix, 0.0);
     for (int s = 0; s < 3; ++s) stokes_[s].assign(l.stokes[size_t(s)].size(), 0.0);
@@ -37,6 +42,8 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
   } else {
     if (im.width != first_.width || im.height != first_.height || im.bands.spec() != first_.bands.spec())
       throw std::invalid_argument("FilmAccumulator: the images differ in size or bands");
+    if (im.band_coverage.empty() != coverage_.empty())
+      throw std::invalid_argument("FilmAccumulator: only some images have the bands' coverage");
     for (int s = 0; s < 3; ++s)
       if (l.stokes[size_t(s)].size() != stokes_[s].size())
         throw std::invalid_argument("FilmAccumulator: the images differ in their Stokes components");
@@ -55,11 +62,18 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
     const double w = double(pixel_samples.empty() ? im.samples_per_pixel : pixel_samples[p]);
     if (w == 0.0) continue;
     weights_[p] += w;
-    for (size_t k = 0; k < size_t(nb); ++k) s0_[p * nb + k] += w * im.s0[p * nb + k];
+    // with the bands' coverage C: the sums of the unbiased estimate s0 × C and of C, whose
+    // quotient is the ratio estimate of all the samples (film/band_estimator.h)
+    const float* cov = coverage_.empty() ? nullptr : &im.band_coverage[p * nb];
+    auto unbiased = [&](float v, size_t k) { return cov ? double(v) * double(cov[k]) : double(v); };
+    for (size_t k = 0; k < size_t(nb); ++k) s0_[p * nb + k] += w * unbiased(im.s0[p * nb + k], k);
+    if (cov)
+      for (size_t k = 0; k < size_t(nb); ++k) coverage_[p * nb + k] += w * double(cov[k]);
     for (size_t k = 0; k < 3; ++k) xyz_[p * 3 + k] += w * im.xyz[p * 3 + k];
     for (int s = 0; s < 3; ++s)
       if (!stokes_[s].empty())
-        for (size_t k = 0; k < size_t(nb); ++k) stokes_[s][p * nb + k] += w * l.stokes[size_t(s)][p * nb + k];
+        for (size_t k = 0; k < size_t(nb); ++k)
+          stokes_[s][p * nb + k] += w * unbiased(l.stokes[size_t(s)][p * nb + k], k);
     for (size_t c = 0; c < channels_.size(); ++c) channels_[c][p] += w * l.channels[c].second[p];
   }
 }
@@ -77,11 +91,24 @@ FilmImage FilmAccumulator::result(ExrLayers* layers) const {
     }
     return v;
   };
-  out.s0 = mean(s0_, nb);
+  // the bands: the ratio of the sums (resolved as a device film is), or the mean of images
+  // without the coverage
+  std::vector<bool> empty;
+  if (!coverage_.empty()) {
+    empty.resize(npix);
+    for (size_t p = 0; p < npix; ++p) empty[p] = !(weights_[p] > 0.0);
+  }
+  auto bands = [&](const std::vector<double>& sums) {
+    if (coverage_.empty()) return mean(sums, nb);
+    return resolve_band_image(out.width, out.height, 1, int(nb), sums, coverage_, empty);
+  };
+  out.s0 = bands(s0_);
+  if (!coverage_.empty()) out.band_coverage = mean(coverage_, nb);
   out.xyz = mean(xyz_, 3);
   if (layers) {
     *layers = first_layers_;
-    for (int s = 0; s < 3; ++s) layers->stokes[size_t(s)] = mean(stokes_[s], nb);
+    for (int s = 0; s < 3; ++s)
+      layers->stokes[size_t(s)] = stokes_[s].empty() ? std::vector<float>{} : bands(stokes_[s]);
     for (size_t c = 0; c < channels_.size(); ++c) layers->channels[c].second = mean(channels_[c], 1);
   }
   (void)npix;
@@ -132,6 +159,18 @@ ImageDifference compare_images(const ExrImage& a, const ExrImage& b) {
     }
   };
   check("S0", x.s0, y.s0, size_t(nb));
+  if (x.band_coverage.size() != y.band_coverage.size()) return layout("only one image has the bands' coverage");
+  // (the coverage's scale is 1: compared against 1 rather than the pixel's radiance)
+  for (size_t i = 0; i < y.band_coverage.size(); ++i) {
+    const double diff = std::fabs(double(x.band_coverage[i]) - double(y.band_coverage[i]));
+    if (diff > d.worst || std::isnan(diff)) {
+      d.worst = std::isnan(diff) ? INFINITY : diff;
+      std::ostringstream w;
+      w << "band coverage at pixel (" << (i / size_t(nb)) % size_t(y.width) << ", " << (i / size_t(nb)) / size_t(y.width)
+        << "): " << x.band_coverage[i] << " and " << y.band_coverage[i];
+      d.where = w.str();
+    }
+  }
   for (int s = 0; s < 3; ++s) {
     const auto &u = a.layers.stokes[size_t(s)], &v = b.layers.stokes[size_t(s)];
     if (u.size() != v.size()) return layout("only one image has S" + std::to_string(s + 1));

@@ -1,8 +1,12 @@
 #pragma once
-// Images of disjoint samples of one render combined into one: every channel is a mean over
-// a pixel's samples, so the combination is the mean weighted by each part's samples
-// (docs/scaling.md). Used for the films of several devices (render/multi_device.h) and for
-// stokes merge (EXR files of shards).
+// Images of disjoint samples of one render combined into one (stokes merge: EXR files of
+// shards; docs/scaling.md). Every channel but the bands is a mean over a pixel's samples,
+// so its combination is the mean weighted by each part's samples. The bands are a ratio
+// estimate (film/band_estimator.h): with their coverage C (FilmImage::band_coverage, the
+// EXR's stokes.coverage.<λ>nm), each part's unbiased estimate s0 × C and C are combined
+// that way and the bands resolved from the totals, as a device film is, so that the merge
+// equals the render of all the samples. (Several devices of one process add their raw
+// film sums instead: render/multi_device.h.)
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,8 +25,8 @@ class FilmAccumulator {
   // dropped for a non-finite value); empty: image.samples_per_pixel for every pixel.
   // samples_per_pixel, samples_requested and the counters are summed; bands, size,
   // metadata and the polarisation handedness come from the first image. Throws
-  // std::invalid_argument when the image differs from the first in size, bands or
-  // channels (callers check and name the difference first).
+  // std::invalid_argument when the image differs from the first in size, bands, channels
+  // or in having the bands' coverage (callers check and name the difference first).
   void add(const FilmImage& image, const ExrLayers& layers, const std::vector<uint32_t>& pixel_samples = {});
   bool empty() const { return images_ == 0; }
   // The weighted mean; `layers` receives S1..S3 and the extra channels.
@@ -34,7 +38,7 @@ class FilmAccumulator {
   size_t images_ = 0;
   FilmImage first_;  // size, bands, metadata, counts (no pixels)
   ExrLayers first_layers_;  // names, handedness (no pixels)
-  std::vector<double> s0_, xyz_, weights_;
+  std::vector<double> s0_, coverage_, xyz_, weights_;  // coverage_ empty: images without it
   std::vector<double> stokes_[3];
   std::vector<std::vector<double>> channels_;
 };

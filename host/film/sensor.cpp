@@ -1,6 +1,8 @@
 // The polarisation camera's mosaic, its 16-bit PNG and its demosaiced angle previews.
 #include "film/sensor.h"
 
+#include "film/band_estimator.h"
+
 #include <stb_image_write.h>
 
 #include <algorithm>
@@ -151,15 +153,18 @@ std::vector<float> sensor_mosaic(const CameraSensor& sensor, const SensorChannel
   std::array<std::array<std::array<double, 3>, 2>, 2> rows;
   for (int r = 0; r < 2; ++r)
     for (int c = 0; c < 2; ++c) rows[size_t(r)][size_t(c)] = analyser_row(sensor, sensor.angles_deg[size_t(r)][size_t(c)]);
+  // the unbiased band estimates: the mosaic is linear in the film (film/band_estimator.h)
+  const std::vector<double> u0 = unbiased_bands(image.s0, image), u1 = unbiased_bands(layers.stokes[0], image),
+                            u2 = unbiased_bands(layers.stokes[1], image);
   std::vector<float> out(npix);
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
       const size_t p = size_t(y) * size_t(image.width) + size_t(x);
       const std::array<double, 3>& a = rows[size_t(y & 1)][size_t(x & 1)];
       const std::vector<double>& w = channels.band_weights[size_t(subpixel_channel(sensor, x, y))];
-      const float* s0 = &image.s0[p * size_t(nb)];
-      const float* s1 = &layers.stokes[0][p * size_t(nb)];
-      const float* s2 = &layers.stokes[1][p * size_t(nb)];
+      const double* s0 = &u0[p * size_t(nb)];
+      const double* s1 = &u1[p * size_t(nb)];
+      const double* s2 = &u2[p * size_t(nb)];
       double v = 0.0;
       for (int b = 0; b < nb; ++b) v += w[size_t(b)] * (a[0] * s0[b] + a[1] * s1[b] + a[2] * s2[b]);
       out[p] = float(v);
@@ -177,7 +182,7 @@ std::vector<std::pair<std::string, std::vector<float>>> sensor_stokes_channels(c
     throw Error("the sensor's Stokes image needs S0, S1 and S2 of every band (a --stokes render)", kExitInputError);
   std::vector<std::pair<std::string, std::vector<float>>> out;
   for (int k = 0; k < 3; ++k) {
-    const std::vector<float>& src = k == 0 ? image.s0 : layers.stokes[size_t(k - 1)];
+    const std::vector<double> src = unbiased_bands(k == 0 ? image.s0 : layers.stokes[size_t(k - 1)], image);
     for (size_t c = 0; c < channels.names.size(); ++c) {
       const std::vector<double>& w = channels.band_weights[c];
       if (w.size() != size_t(nb)) throw Error("the sensor's response does not fit the bands", kExitInputError);

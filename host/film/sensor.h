@@ -11,7 +11,9 @@
 //   a0 = ½ t (1 + 1/e),  (a1, a2) = ½ t (1 − 1/e) (cos 2θ, sin 2θ)
 // (the first row of the Mueller matrix of a polariser at θ with transmittance t and
 // extinction ratio e, ideal: 1/e = 0), with S_b the band-averaged Stokes components in the
-// image's frame (x = the image's horizontal, y = up: docs/polarisation.md) and w_c(b) the
+// image's frame (x = the image's horizontal, y = up: docs/polarisation.md) — their unbiased
+// per-sample estimates (the bands times their coverage: film/band_estimator.h), so that
+// the mosaic is linear in the film like XYZ and merges exactly — and w_c(b) the
 // channel's spectral response integrated over band b. Nothing here touches the device.
 #include <array>
 #include <cstdint>

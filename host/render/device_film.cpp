@@ -11,6 +11,7 @@ DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, c
   const size_t npix = (size_t)width * height;
   const int nb = bands.count();
   args_.film_bands = device.buffer(npix * rows * nb * sizeof(float), "the film's spectral bands");
+  args_.film_band_weights = device.buffer(npix * nb * sizeof(float), "the film's band weights");
   args_.film_xyz = device.buffer(npix * rows * 3 * sizeof(float), "the film's XYZ");
   args_.film_samples = device.buffer(npix * sizeof(cl_uint), "the film's sample counts");
   args_.film_counters = device.buffer(FILM_COUNTER_COUNT * sizeof(cl_uint), "the film's counters");
@@ -23,6 +24,8 @@ DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, c
   const char* what = "the film's spectral bands";
   try {
     device.queue().enqueueFillBuffer(args_.film_bands, zero, 0, npix * rows * nb * sizeof(float));
+    what = "the film's band weights";
+    device.queue().enqueueFillBuffer(args_.film_band_weights, zero, 0, npix * nb * sizeof(float));
     what = "the film's XYZ";
     device.queue().enqueueFillBuffer(args_.film_xyz, zero, 0, npix * rows * 3 * sizeof(float));
     what = "the film's sample counts";
@@ -59,49 +62,24 @@ std::vector<uint32_t> DeviceFilm::sample_counts() const {
   return device_.download<uint32_t>(args_.film_samples, (size_t)width_ * height_, "the film's sample counts");
 }
 
-FilmImage DeviceFilm::image(uint32_t spp, ExrLayers* layers) const {
-  FilmImage img;
-  img.width = width_;
-  img.height = height_;
-  img.bands = bands_;
-  img.samples_per_pixel = spp;
-  const size_t npix = (size_t)img.width * img.height;
+FilmSums DeviceFilm::sums(uint32_t spp) const {
+  FilmSums f;
+  f.width = width_;
+  f.height = height_;
+  f.rows = rows_;
+  f.bands = bands_;
+  f.samples_per_pixel = spp;
+  const size_t npix = (size_t)width_ * height_;
   const int nb = bands_.count();
-  std::vector<float> bands = device_.download<float>(args_.film_bands, npix * rows_ * nb, "the film");
-  std::vector<float> xyz = device_.download<float>(args_.film_xyz, npix * rows_ * 3, "the film");
-  const std::vector<float> invs = inverse_samples(spp, &img.counters);
-  auto inv_of = [&](size_t p) { return invs.size() == 1 ? invs[0] : invs[p]; };
-  img.s0.resize(npix * nb);
-  img.xyz.resize(npix * 3);
-  for (size_t p = 0; p < npix; ++p) {
-    const float inv = inv_of(p);
-    for (int b = 0; b < nb; ++b) img.s0[p * nb + b] = bands[(p * rows_) * nb + b] * inv;
-    for (int c = 0; c < 3; ++c) img.xyz[p * 3 + c] = xyz[(p * rows_) * 3 + c] * inv;
-  }
-  if (layers && rows_ == 4) {
-    static const char* names[3] = {"S1", "S2", "S3"};
-    for (int s = 1; s < 4; ++s) {
-      std::vector<float>& comp = layers->stokes[s - 1];
-      comp.resize(npix * nb);
-      std::vector<float> r(npix), g(npix), bl(npix);
-      for (size_t p = 0; p < npix; ++p) {
-        const float inv = inv_of(p);
-        for (int b = 0; b < nb; ++b) comp[p * nb + b] = bands[(p * rows_ + s) * nb + b] * inv;
-        const float* x = &xyz[(p * rows_ + s) * 3];
-        const Vec3d rgb = xyz_to_linear_srgb({x[0] * inv, x[1] * inv, x[2] * inv});
-        r[p] = (float)rgb[0];
-        g[p] = (float)rgb[1];
-        bl[p] = (float)rgb[2];
-      }
-      layers->channels.emplace_back(std::string(names[s - 1]) + ".R", std::move(r));
-      layers->channels.emplace_back(std::string(names[s - 1]) + ".G", std::move(g));
-      layers->channels.emplace_back(std::string(names[s - 1]) + ".B", std::move(bl));
-    }
-    // kernels/mueller.h, convention 3: S3 > 0 is counter-clockwise seen toward the source
-    layers->polarisation_handedness = "left";
-  }
-  return img;
+  f.band_sums = device_.download<float>(args_.film_bands, npix * rows_ * nb, "the film");
+  f.band_weights = device_.download<float>(args_.film_band_weights, npix * nb, "the film");
+  f.xyz = device_.download<float>(args_.film_xyz, npix * rows_ * 3, "the film");
+  f.samples = sample_counts();
+  f.counters = counters();
+  return f;
 }
+
+FilmImage DeviceFilm::image(uint32_t spp, ExrLayers* layers) const { return resolve_film(sums(spp), layers); }
 
 std::vector<float> DeviceFilm::stokes_xyz(uint32_t spp) const {
   const size_t npix = (size_t)width_ * height_;

@@ -1,5 +1,7 @@
 #pragma once
-// The film on the device: per-pixel sums of band radiance, CIE XYZ and the sample count
+// The film on the device: per-pixel sums of band radiance and of the bands' wavelength
+// weights (their quotient is the band estimate: film/band_estimator.h), CIE XYZ and the
+// sample count
 // (STOKES_FILM_FIELDS of kernels/shared/wavefront_params.h), which the accumulate stage
 // adds finished paths to; apart from the path tracer, so that several tracers (devices,
 // shards) or none (a loaded film) can share the type.
@@ -7,6 +9,7 @@
 #include <vector>
 
 #include "device/device.h"
+#include "film/band_estimator.h"
 #include "film/film.h"
 
 namespace stokes {
@@ -18,7 +21,7 @@ class DeviceFilm {
 
   // STOKES_FILM_FIELDS: one member per line.
   struct Args {
-    cl::Buffer film_bands, film_xyz, film_samples;
+    cl::Buffer film_bands, film_band_weights, film_xyz, film_samples;
     cl::Buffer film_counters;  // FILM_COUNTER_COUNT entries (STOKES_FILM_COUNTERS)
     cl_float band_start = 0, band_step = 1;
     cl_int band_count = 0;
@@ -31,11 +34,14 @@ class DeviceFilm {
   int rows() const { return rows_; }
   const BandLayout& bands() const { return bands_; }
 
-  // The image so far: sums divided by `samples_per_pixel` (by the samples a pixel kept
-  // when some were dropped for a non-finite value: FilmCounters), with the counters. With
-  // Stokes output, `layers` (when given) receives S1..S3 per band and their linear sRGB
-  // images (S1.R ... S3.B).
+  // The image so far: resolve_film(sums(samples_per_pixel)) — XYZ sums divided by the
+  // samples (by the samples a pixel kept when some were dropped for a non-finite value:
+  // FilmCounters), band sums by their weights, with the counters. With Stokes output,
+  // `layers` (when given) receives S1..S3 per band and their linear sRGB images (S1.R ...
+  // S3.B).
   FilmImage image(uint32_t samples_per_pixel, ExrLayers* layers = nullptr) const;
+  // The film's sums as they are (several devices' films add these before resolving).
+  FilmSums sums(uint32_t samples_per_pixel) const;
   // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged like image().
   std::vector<float> stokes_xyz(uint32_t samples_per_pixel) const;
   // The samples each pixel received (those dropped not included).

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "common/error.h"
-#include "film/film_merge.h"
+#include "film/band_estimator.h"
 
 namespace stokes {
 
@@ -174,23 +174,18 @@ SampleRanges MultiDeviceRenderer::sample_ranges() const {
 }
 
 FilmImage MultiDeviceRenderer::film(ExrLayers* layers) const {
-  std::vector<FilmImage> images;
-  std::vector<ExrLayers> ls;
-  std::vector<std::vector<uint32_t>> counts;
+  // the devices' raw sums added, then the bands resolved once (their estimate is a ratio of
+  // sums: film/band_estimator.h)
+  std::unique_ptr<FilmSums> sum;
   for (const auto& s : slots_) {
     if (!s->usable() || s->samples.empty()) continue;
-    ls.emplace_back();
-    images.push_back(s->renderer->film(&ls.back()));
-    counts.push_back(s->renderer->sample_counts());
+    if (!sum)
+      sum = std::make_unique<FilmSums>(s->renderer->film_sums());
+    else
+      sum->add(s->renderer->film_sums());
   }
-  if (images.empty()) return first().film(layers);
-  if (images.size() == 1) {
-    if (layers) *layers = std::move(ls[0]);
-    return std::move(images[0]);
-  }
-  std::vector<FilmPart> parts;
-  for (size_t i = 0; i < images.size(); ++i) parts.push_back({&images[i], &ls[i], counts[i]});
-  return combine_films(parts, layers);
+  if (!sum) return first().film(layers);
+  return resolve_film(*sum, layers);
 }
 
 std::vector<float> MultiDeviceRenderer::stokes_xyz() const {

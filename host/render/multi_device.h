@@ -2,8 +2,9 @@
 // One image on several OpenCL devices in one process (stokes render --device all|0,2;
 // docs/scaling.md). Every device renders whole passes — one sample index for every pixel —
 // on its own film; a device that finishes a pass takes the next sample index not yet
-// taken, so faster devices take more (dynamic, no speed to measure or guess). The films are
-// combined on the host weighted by their samples. Sample s of pixel p is the same random
+// taken, so faster devices take more (dynamic, no speed to measure or guess). The films'
+// sums are added on the host and the bands resolved once from the total (their estimate is
+// a ratio of sums: film/band_estimator.h). Sample s of pixel p is the same random
 // path whichever device draws it (kernels/rng.h), so the image equals the one-device image
 // for the seed within float rounding.
 //
@@ -47,7 +48,7 @@ class MultiDeviceRenderer {
 
   uint32_t samples_per_pixel() const;  // over the devices in use
   SampleRanges sample_ranges() const;  // the sample indices the film holds
-  // The films combined (see Renderer::film); counters summed.
+  // The films' sums added, then resolved (see Renderer::film); counters summed.
   FilmImage film(ExrLayers* layers = nullptr) const;
   std::vector<float> stokes_xyz() const;
   // The samples each pixel kept over the devices (film/film.h: some may be dropped).

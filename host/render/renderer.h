@@ -36,6 +36,9 @@ class Renderer {
 
   // The film so far (averaged); with Stokes output `layers` receives S1..S3.
   FilmImage film(ExrLayers* layers = nullptr) const { return film_->image(samples_per_pixel(), layers); }
+  // The film's sums (film/band_estimator.h), for combining with other films before the
+  // bands are resolved.
+  FilmSums film_sums() const { return film_->sums(samples_per_pixel()); }
   // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
   std::vector<float> stokes_xyz() const { return film_->stokes_xyz(samples_per_pixel()); }
   std::vector<uint32_t> sample_counts() const { return film_->sample_counts(); }

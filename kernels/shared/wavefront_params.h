@@ -9,7 +9,11 @@
  *                aspect ratio for right), so pixel (x, y) looks along forward + sx right + sy up
  * Film (host/render/device_film.h), sums over the samples so far:
  *   film_bands     STOKES_ROWS × band_count floats per pixel, band b of component c of pixel
- *                  p at (p·ROWS + c)·band_count + b: band averages of radiance
+ *                  p at (p·ROWS + c)·band_count + b: Σ w_k L_k / band_step over the lanes k
+ *                  that fell in band b, w_k = 1 / (N p(λ_k)) (kernels/accumulate.cl)
+ *   film_band_weights  band_count floats per pixel, band b of pixel p at p·band_count + b:
+ *                  Σ w_k / band_step over the same lanes, whatever they carried; the band's
+ *                  estimate is film_bands / film_band_weights (host/film/band_estimator.h)
  *   film_xyz       STOKES_ROWS × 3 floats per pixel: CIE XYZ, Y normalised to 1 for a
  *                  constant spectral radiance 1
  *   film_samples   samples accumulated per pixel (uint): a sample dropped for a non-finite
@@ -33,6 +37,7 @@
 
 #define STOKES_FILM_FIELDS(X)      \
   X(film_bands, global float*)     \
+  X(film_band_weights, global float*) \
   X(film_xyz, global float*)       \
   X(film_samples, global uint*)    \
   X(film_counters, global uint*)   \

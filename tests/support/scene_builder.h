@@ -108,7 +108,7 @@ inline Scene sheets_scene(const std::vector<Material>& sheets_near_camera_first)
 // Per-pixel statistics over independent passes.
 struct PassStats {
   int width = 0, height = 0, bands = 0, passes = 0;
-  std::vector<double> band_mean, band_se;  // [pixel * bands + b]
+  std::vector<double> band_mean, band_se;  // [pixel * bands + b]: the unbiased band estimate
   std::vector<double> xyz_mean, xyz_se;    // [pixel * 3 + c]
   FilmImage last;                          // the film after all passes
 };
@@ -127,10 +127,13 @@ inline PassStats render_passes(const Scene& scene, RenderSettings rs, int passes
     pt.render_pass();
     FilmImage f = pt.film();  // running average over p passes: recover this pass's value
     for (size_t i = 0; i < nb; ++i) {
-      const double v = (double)f.s0[i] * p - (double)prev_b[i] * (p - 1);
+      // the bands' unbiased estimate (s0 × coverage, linear in the samples: the ratio
+      // estimate of the bands is not; film/band_estimator.h)
+      const float u = f.band_coverage.empty() ? f.s0[i] : f.s0[i] * f.band_coverage[i];
+      const double v = (double)u * p - (double)prev_b[i] * (p - 1);
       sb1[i] += v;
       sb2[i] += v * v;
-      prev_b[i] = f.s0[i];
+      prev_b[i] = u;
     }
     for (size_t i = 0; i < nx; ++i) {
       const double v = (double)f.xyz[i] * p - (double)prev_x[i] * (p - 1);
