@@ -22,6 +22,10 @@
  * that of the wavelength draw (docs/rendering.md, "Spectral bands"). The weights are
  * shared by the STOKES_ROWS components (S0..S3).
  *
+ * --clamp (sample_clamp > 0): before any of that, each lane's spectral radiance S0 is
+ * limited to sample_clamp and its S1..S3 scaled by the same factor (clamp_factor), so the
+ * bands, ratios of lanes' values, never exceed it; 0: nothing is touched.
+ *
  * A sample any of whose additions (any wavelength, any Stokes component) is NaN or
  * infinite is left out whole and counted (film_counters[FILM_NONFINITE_SAMPLES]): the film
  * only ever receives finite values.
@@ -111,6 +115,13 @@ inline void film_add_weights(uint pixel, const FilmLanes* fl, WAVEFRONT_PARAMS) 
     if (fl->band[k] >= 0 && fl->band[k] < band_count && isfinite(w[k])) weights[fl->band[k]] += w[k] / band_step;
 }
 
+/* --clamp (sample_clamp > 0): the factor of each lane that limits its S0 radiance to
+ * sample_clamp, by which all its Stokes components are scaled (the lane's polarisation
+ * kept); 1 where S0 is at most the clamp (NaN: 1, the sample is dropped as before). */
+inline floatN clamp_factor(floatN L0, WAVEFRONT_PARAMS) {
+  return select((floatN)(1.0f), sample_clamp / L0, L0 > sample_clamp);
+}
+
 /* A sample with a value that is not finite: not added (neither its radiance nor its count:
  * the pixel's mean is over the samples that were; host/render/device_film.cpp), counted. */
 inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NONFINITE_SAMPLES]); }
@@ -137,8 +148,11 @@ kernel void accumulate_film(WAVEFRONT_PARAMS) {
   const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
   FilmAdd add[STOKES_ROWS];
   int finite = 1;
+  const int clamped = sample_clamp > 0.0f;
+  const floatN f = clamped ? clamp_factor(vloadN((size_t)i * STOKES_ROWS, path_radiance), WAVEFRONT_ARGS) : (floatN)(1.0f);
   for (int c = 0; c < STOKES_ROWS; ++c) {
-    vstoreN(vloadN((size_t)i * STOKES_ROWS + c, path_radiance), 0, L);
+    const floatN Lc = vloadN((size_t)i * STOKES_ROWS + c, path_radiance);
+    vstoreN(clamped ? Lc * f : Lc, 0, L);
     finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
   if (!finite) {
@@ -176,9 +190,14 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
   const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
   FilmAdd add[STOKES_ROWS];
   int finite = 1;
+  float f[STOKES_NWL]; /* --clamp: each lane's factor, from S0 (row 0, formed first) */
   for (int c = 0; c < STOKES_ROWS; ++c) {
     for (int k = 0; k < STOKES_NWL; ++k)
       L[k] = fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k];
+    if (sample_clamp > 0.0f) {
+      if (c == 0) vstoreN(clamp_factor(vloadN(0, L), WAVEFRONT_ARGS), 0, f);
+      for (int k = 0; k < STOKES_NWL; ++k) L[k] *= f[k];
+    }
     finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
   if (!finite) {

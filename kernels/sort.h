@@ -18,6 +18,7 @@
 #include "lights.h"
 #include "sampling.h"
 #include "extend.h"
+#include "aov.h"
 
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
@@ -50,6 +51,7 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
 #endif
 
   if (prim == HIT_INVALID) return SORT_ENDED; /* not traced (extend.h): the path ends with what it has */
+  aov_first_hit(path, depth, h, WAVEFRONT_ARGS); /* --aov: a camera ray's first hit (aov.h) */
   if (prim < 0) {
     if (environment_light >= 0) {
       const DeviceLight env = lights[environment_light];

@@ -230,7 +230,7 @@ TEST(ShardMerge, EveryRecordedSettingThatDiffersIsNamed) {
     EXPECT_NE(r.output.find("'another value'"), std::string::npos) << r.output;
   }
   for (const char* key : {"stokes:wavelengths", "stokes:polarization", "stokes:fluorescence", "stokes:seed",
-                          "stokes:sceneHash", "stokes:version", "stokes:camera", "stokes:filters"})
+                          "stokes:sceneHash", "stokes:version", "stokes:camera", "stokes:filters", "stokes:clamp"})
     EXPECT_NE(std::find(merge_identity_keys().begin(), merge_identity_keys().end(), key), merge_identity_keys().end())
         << key << " is not compared";
 }

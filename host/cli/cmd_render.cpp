@@ -1,4 +1,5 @@
 // `stokes render SCENE -o OUT.exr [...]`: the spectral path tracer from the command line.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -107,6 +108,14 @@ std::vector<OptionDoc> render_options() {
        "polcam-mono or polcam-rgb: a polarisation camera's mosaic (EXR channel 'mosaic' and OUT.mosaic.png, "
        "16-bit; with --polvis the four angle images), or none; replaces the type of the scene camera's "
        "STOKES_camera sensor (docs/polarisation-imaging.md)"},
+      {"--clamp", "X|off", "off",
+       "limit each wavelength's spectral radiance in a sample to X W/(m^2 sr nm) where it reaches the film "
+       "(its polarisation kept): removes fireflies (dispersive glass, caustics) at the price of a bias (energy "
+       "lost where samples are clamped); recorded in the EXR header (stokes:clamp)"},
+      {"--aov", "normal,depth", "off",
+       "also write the first hit's shading normal (channels N.X N.Y N.Z, world space) and/or camera-space "
+       "depth (Z, along the camera's axis), each the mean over the pixel's samples whose camera ray hit a "
+       "surface (N 0, Z infinite where none did), and stokes.firstHits, the fraction that did"},
       {"--half", "", "off", "write the EXR's channels as 16-bit half floats (half the size; about 3 decimal digits)"},
       {"--max-triangles", "N", std::to_string(LoadOptions::kDefaultMaxTriangles),
        "refuse scenes with more than N triangles after instancing"},
@@ -191,6 +200,26 @@ int cmd_render(const std::vector<std::string>& argv_given) {
     throw UsageError("--polvis takes no value or 'sheet', got '" + polvis_mode + "'");
   const bool polvis = !polvis_mode.empty(), polvis_sheet = polvis_mode == "sheet";
   const bool half = args.flag("--half"), verbose = args.flag("--verbose");
+  if (const auto aov = args.value("--aov")) {
+    size_t pos = 0;
+    while (pos <= aov->size()) {
+      const size_t comma = std::min(aov->find(',', pos), aov->size());
+      const std::string item = aov->substr(pos, comma - pos);
+      if (item == "normal")
+        rs.aov_normal = true;
+      else if (item == "depth")
+        rs.aov_depth = true;
+      else
+        throw UsageError("--aov takes normal, depth or normal,depth, got '" + *aov + "'");
+      pos = comma + 1;
+    }
+  }
+  if (const std::string c = args.string_or("--clamp", "off"); c != "off") {
+    const double x = args.number_or("--clamp", 0.0);
+    if (!(x > 0.0) || x > 3.4e38)
+      throw UsageError("--clamp wants a positive radiance (W/(m^2 sr nm)) or off, got '" + c + "'");
+    rs.clamp = (float)x;
+  }
   rs.stokes = args.flag("--stokes") || polvis;
   const std::vector<std::string> filter_specs = args.values("--filter");
   (void)parse_filter_specs(filter_specs);  // usage errors before any loading
@@ -299,6 +328,11 @@ int cmd_render(const std::vector<std::string>& argv_given) {
   film.metadata["stokes:maxDepth"] = std::to_string(rs.max_depth);
   film.metadata["stokes:seed"] = std::to_string(rs.seed);
   film.metadata["stokes:pixelFilter"] = "box";
+  {
+    char clamp[32] = "off";
+    if (rs.clamp > 0.0f) std::snprintf(clamp, sizeof clamp, "%.9g", (double)rs.clamp);
+    film.metadata["stokes:clamp"] = clamp;
+  }
   film.metadata["stokes:polarization"] = renderer.polarised() ? "on" : (rs.polarisation ? "on (nothing polarises)" : "off");
   film.metadata["stokes:fluorescence"] =
       renderer.fluorescent() ? "on" : (rs.fluorescence ? "on (nothing fluoresces)" : "off");

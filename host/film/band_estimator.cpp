@@ -1,6 +1,7 @@
 #include "film/band_estimator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "spectra/colour.h"
@@ -96,7 +97,11 @@ void FilmSums::add(const FilmSums& o) {
   for (size_t i = 0; i < band_weights.size(); ++i) band_weights[i] += o.band_weights[i];
   for (size_t i = 0; i < xyz.size(); ++i) xyz[i] += o.xyz[i];
   for (size_t i = 0; i < samples.size(); ++i) samples[i] += o.samples[i];
+  if (o.aov.size() != aov.size()) throw std::invalid_argument("FilmSums::add: only one film has the first hits");
+  for (size_t i = 0; i < aov.size(); ++i) aov[i] += o.aov[i];
 }
+
+bool is_aov_channel(const std::string& name) { return name == "N.X" || name == "N.Y" || name == "N.Z" || name == "Z"; }
 
 FilmImage resolve_film(const FilmSums& f, ExrLayers* layers) {
   FilmImage img;
@@ -153,6 +158,28 @@ FilmImage resolve_film(const FilmSums& f, ExrLayers* layers) {
     }
     // kernels/mueller.h, convention 3: S3 > 0 is counter-clockwise seen toward the source
     layers->polarisation_handedness = "left";
+  }
+  if (layers && f.aov.size() == npix * kAovFloats && (f.aov_normal || f.aov_depth)) {
+    std::vector<float> n[3], z, hits(npix);
+    const float inv_spp_hits = f.samples_per_pixel > 0 ? 1.0f / float(f.samples_per_pixel) : 0.0f;
+    for (auto& v : n) v.assign(f.aov_normal ? npix : 0, 0.0f);
+    z.assign(f.aov_depth ? npix : 0, INFINITY);
+    for (size_t p = 0; p < npix; ++p) {
+      const float* a = &f.aov[p * kAovFloats];
+      hits[p] = a[4] * inv_spp_hits;
+      if (!(a[4] > 0)) continue;
+      const float inv = 1.0f / a[4];
+      if (f.aov_normal)
+        for (int c = 0; c < 3; ++c) n[c][p] = a[c] * inv;
+      if (f.aov_depth) z[p] = a[3] * inv;
+    }
+    if (f.aov_normal) {
+      layers->channels.emplace_back("N.X", std::move(n[0]));
+      layers->channels.emplace_back("N.Y", std::move(n[1]));
+      layers->channels.emplace_back("N.Z", std::move(n[2]));
+    }
+    if (f.aov_depth) layers->channels.emplace_back("Z", std::move(z));
+    layers->channels.emplace_back(kAovHitsChannel, std::move(hits));
   }
   return img;
 }

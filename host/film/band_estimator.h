@@ -54,6 +54,11 @@ struct FilmSums {
   std::vector<float> band_weights;   // count per pixel: Σ w_k / Δ
   std::vector<float> xyz;            // rows × 3 per pixel: Σ of the samples' XYZ
   std::vector<uint32_t> samples;     // per pixel: the samples it kept (film_samples)
+  // --aov (kernels/aov.h): kAovFloats per pixel, the sums over the samples whose camera ray
+  // hit a surface of the shading normal (x, y, z) and camera-space depth, and their count;
+  // empty without --aov. aov_normal / aov_depth: which channels resolve_film writes.
+  std::vector<float> aov;
+  bool aov_normal = false, aov_depth = false;
   FilmCounters counters;
 
   size_t pixel_count() const { return size_t(width) * size_t(height); }
@@ -65,7 +70,8 @@ struct FilmSums {
 // (FilmImage::band_coverage), XYZ divided by each pixel's kept samples (1 / spp when no
 // sample was dropped), the counters; with four rows `layers` (when given) receives S1..S3
 // per band (resolved with the same weights) and their linear sRGB images (S1.R ... S3.B)
-// and the polarisation handedness.
+// and the polarisation handedness; with --aov (sums.aov) `layers` receives the AOV
+// channels (kAovFloats, above).
 FilmImage resolve_film(const FilmSums& sums, ExrLayers* layers);
 
 // The unbiased per-sample band estimate of `bands` (s0 or one of S1..S3 of `image`, laid out
@@ -75,6 +81,15 @@ FilmImage resolve_film(const FilmSums& sums, ExrLayers* layers);
 // exactly, as XYZ does) and carry XYZ's noise, not that of a band. An image without
 // coverage: `bands` as they are.
 std::vector<double> unbiased_bands(const std::vector<float>& bands, const FilmImage& image);
+
+// --aov: the first hits per pixel (kernels/aov.h, AOV_FLOATS) and the EXR channels
+// resolve_film writes from them: N.X, N.Y, N.Z (the mean shading normal, world space, not
+// renormalised), Z (the mean camera-space depth), each over the pixel's samples whose camera
+// ray hit a surface (N 0 and Z +infinity where none did), and kAovHitsChannel, the fraction
+// of the pixel's samples that did (what stokes merge weights N and Z by).
+constexpr int kAovFloats = 5;
+inline constexpr const char* kAovHitsChannel = "stokes.firstHits";
+bool is_aov_channel(const std::string& name);  // N.X, N.Y, N.Z or Z
 
 // The EXR channel of band `b`'s coverage: "stokes.coverage.<λ>nm" with the band centre
 // written as in spectral_channel_name ("stokes.coverage.555,000000nm").

@@ -9,7 +9,7 @@
 //                        of one render are parts of it;
 //   stokes:scene, stokes:sceneHash, stokes:version, stokes:seed, stokes:wavelengths,
 //   stokes:maxDepth, stokes:polarization, stokes:fluorescence, stokes:camera,
-//   stokes:filters, stokes:pixelFilter (and the writer's stokes:bands and the image's
+//   stokes:filters, stokes:pixelFilter, stokes:clamp (and the writer's stokes:bands and the image's
 //   size and channels): what must agree for a merge (merge_identity_keys);
 //   stokes:shard "I/N", stokes:merged (what a merge combined), stokes:device.
 #include <ImfHeader.h>

@@ -35,9 +35,17 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
     weights_.assign(npix, 0.0);
     for (int s = 0; s < 3; ++s) stokes_[s].assign(l.stokes[size_t(s)].size(), 0.0);
     channels_.clear();
+    int hits = -1;
+    for (size_t c = 0; c < l.channels.size(); ++c)
+      if (l.channels[c].first == kAovHitsChannel) hits = int(c);
+    aov_weight_.clear();
+    aov_sums_.clear();
     for (const auto& [name, data] : l.channels) {
       first_layers_.channels.emplace_back(name, std::vector<float>{});
       channels_.emplace_back(npix, 0.0);
+      const bool aov = hits >= 0 && is_aov_channel(name);
+      aov_weight_.push_back(aov ? hits : -1);
+      aov_sums_.emplace_back(aov ? npix : 0, 0.0);
     }
   } else {
     if (im.width != first_.width || im.height != first_.height || im.bands.spec() != first_.bands.spec())
@@ -74,7 +82,13 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
       if (!stokes_[s].empty())
         for (size_t k = 0; k < size_t(nb); ++k)
           stokes_[s][p * nb + k] += w * unbiased(l.stokes[size_t(s)][p * nb + k], k);
-    for (size_t c = 0; c < channels_.size(); ++c) channels_[c][p] += w * l.channels[c].second[p];
+    for (size_t c = 0; c < channels_.size(); ++c) {
+      // --aov's N.X .. Z: means over the samples that hit a surface, weighted by those
+      // (kAovHitsChannel; a pixel none of whose samples hit adds nothing)
+      const double wc = aov_weight_[c] >= 0 ? w * double(l.channels[size_t(aov_weight_[c])].second[p]) : w;
+      if (wc > 0.0) channels_[c][p] += wc * l.channels[c].second[p];
+      if (aov_weight_[c] >= 0) aov_sums_[c][p] += wc;
+    }
   }
 }
 
@@ -109,7 +123,17 @@ FilmImage FilmAccumulator::result(ExrLayers* layers) const {
     *layers = first_layers_;
     for (int s = 0; s < 3; ++s)
       layers->stokes[size_t(s)] = stokes_[s].empty() ? std::vector<float>{} : bands(stokes_[s]);
-    for (size_t c = 0; c < channels_.size(); ++c) layers->channels[c].second = mean(channels_[c], 1);
+    for (size_t c = 0; c < channels_.size(); ++c) {
+      if (aov_weight_[c] < 0) {
+        layers->channels[c].second = mean(channels_[c], 1);
+        continue;
+      }
+      std::vector<float>& v = layers->channels[c].second;  // over the first hits
+      v.resize(npix);
+      for (size_t p = 0; p < npix; ++p)
+        v[p] = aov_sums_[c][p] > 0.0 ? float(channels_[c][p] / aov_sums_[c][p])
+                                     : (layers->channels[c].first == "Z" ? INFINITY : 0.0f);
+    }
   }
   (void)npix;
   return out;
@@ -145,9 +169,10 @@ ImageDifference compare_images(const ExrImage& a, const ExrImage& b) {
     for (int c = 0; c < 3; ++c) scale[p] = std::max(scale[p], std::fabs(double(b.rgb[p * 3 + size_t(c)])));
   }
   auto check = [&](const std::string& name, const std::vector<float>& u, const std::vector<float>& v, size_t per) {
+    const bool own_scale = is_aov_channel(name);  // a normal or a depth, not a radiance
     for (size_t i = 0; i < v.size(); ++i) {
-      const double s = scale[i / per];
-      const double diff = std::fabs(double(u[i]) - double(v[i]));
+      const double s = own_scale ? std::max(1.0, std::fabs(double(v[i]))) : scale[i / per];
+      const double diff = u[i] == v[i] ? 0.0 : std::fabs(double(u[i]) - double(v[i]));
       const double rel = s > 0 ? diff / s : (diff > 0 || std::isnan(diff) ? INFINITY : 0.0);
       if (rel > d.worst || std::isnan(diff)) {
         d.worst = std::isnan(diff) ? INFINITY : rel;

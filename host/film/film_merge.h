@@ -41,6 +41,10 @@ class FilmAccumulator {
   std::vector<double> s0_, coverage_, xyz_, weights_;  // coverage_ empty: images without it
   std::vector<double> stokes_[3];
   std::vector<std::vector<double>> channels_;
+  // per channel: the index of kAovHitsChannel for --aov's channels (weighted by the first
+  // hits: film/band_estimator.h), else -1; and the sums of those weights
+  std::vector<int> aov_weight_;
+  std::vector<std::vector<double>> aov_sums_;
 };
 
 struct FilmPart {

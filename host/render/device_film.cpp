@@ -6,7 +6,8 @@
 
 namespace stokes {
 
-DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, const BandLayout& bands)
+DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, const BandLayout& bands, float clamp,
+                       bool aov)
     : device_(device), width_(width), height_(height), rows_(rows), bands_(bands) {
   const size_t npix = (size_t)width * height;
   const int nb = bands.count();
@@ -18,6 +19,10 @@ DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, c
   args_.band_start = (cl_float)bands.start;
   args_.band_step = (cl_float)bands.step;
   args_.band_count = (cl_int)nb;
+  args_.sample_clamp = (cl_float)clamp;
+  args_.aov_enabled = aov ? 1 : 0;
+  const size_t aov_floats = aov ? npix * kAovFloats : 1;
+  args_.film_aov = device.buffer(aov_floats * sizeof(float), "the film's first hits (--aov)");
   args_.inv_y_integral = (cl_float)(1.0 / cie1931().y_integral);
   const float zero = 0.0f;
   const cl_uint zero_count = 0;
@@ -26,6 +31,8 @@ DeviceFilm::DeviceFilm(ComputeDevice& device, int width, int height, int rows, c
     device.queue().enqueueFillBuffer(args_.film_bands, zero, 0, npix * rows * nb * sizeof(float));
     what = "the film's band weights";
     device.queue().enqueueFillBuffer(args_.film_band_weights, zero, 0, npix * nb * sizeof(float));
+    what = "the film's first hits (--aov)";
+    device.queue().enqueueFillBuffer(args_.film_aov, zero, 0, aov_floats * sizeof(float));
     what = "the film's XYZ";
     device.queue().enqueueFillBuffer(args_.film_xyz, zero, 0, npix * rows * 3 * sizeof(float));
     what = "the film's sample counts";
@@ -75,6 +82,7 @@ FilmSums DeviceFilm::sums(uint32_t spp) const {
   f.band_weights = device_.download<float>(args_.film_band_weights, npix * nb, "the film");
   f.xyz = device_.download<float>(args_.film_xyz, npix * rows_ * 3, "the film");
   f.samples = sample_counts();
+  if (args_.aov_enabled) f.aov = device_.download<float>(args_.film_aov, npix * kAovFloats, "the film's first hits");
   f.counters = counters();
   return f;
 }

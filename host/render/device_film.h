@@ -16,8 +16,11 @@ namespace stokes {
 
 class DeviceFilm {
  public:
-  // A zeroed film of width × height pixels, `rows` Stokes components, `bands`.
-  DeviceFilm(ComputeDevice& device, int width, int height, int rows, const BandLayout& bands);
+  // A zeroed film of width × height pixels, `rows` Stokes components, `bands`; `clamp`:
+  // RenderSettings::clamp, applied where samples are added (0: off); `aov`: the first hits'
+  // normals and depths are summed (kernels/aov.h).
+  DeviceFilm(ComputeDevice& device, int width, int height, int rows, const BandLayout& bands, float clamp = 0.0f,
+             bool aov = false);
 
   // STOKES_FILM_FIELDS: one member per line.
   struct Args {
@@ -25,6 +28,9 @@ class DeviceFilm {
     cl::Buffer film_counters;  // FILM_COUNTER_COUNT entries (STOKES_FILM_COUNTERS)
     cl_float band_start = 0, band_step = 1;
     cl_int band_count = 0;
+    cl_float sample_clamp = 0;  // RenderSettings::clamp (0: off)
+    cl::Buffer film_aov;        // kAovFloats per pixel with --aov, else 1 float
+    cl_int aov_enabled = 0;
     cl_float inv_y_integral = 0;
   };
   const Args& args() const { return args_; }

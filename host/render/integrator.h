@@ -59,6 +59,13 @@ struct RenderSettings {
   bool state_stats = false;  // count the paths of each state per bounce (RenderCounters::state_paths)
   StageFusion fusion = StageFusion::kAuto;  // kAuto: fused on CPU devices
   PassSchedule schedule = PassSchedule::kAuto;  // kAuto: chunks on CPU devices
+  // --clamp: each wavelength lane's spectral radiance (S0, W·m⁻²·sr⁻¹·nm⁻¹) at most this
+  // where a sample reaches the film, its S1..S3 scaled alike (kernels/accumulate.cl); biased
+  // (removes energy), for fireflies. 0 = off (the image unchanged bit for bit).
+  float clamp = 0.0f;
+  // --aov normal,depth: the EXR channels N.X N.Y N.Z (the first hit's shading normal) and Z
+  // (its camera-space depth), means over the samples that hit a surface (kernels/aov.h)
+  bool aov_normal = false, aov_depth = false;
   bool polarisation = true;  // the polarised path state, where the scene has polarising parts;
                              // false: the non-polarising renderer (unpolarised Fresnel,
                              // polarizers as grey filters, retarders/rotators transparent)

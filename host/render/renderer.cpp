@@ -1,11 +1,14 @@
 #include "render/renderer.h"
 
+#include <cmath>
+
 #include "common/error.h"
 
 namespace stokes {
 
 Renderer::Renderer(ComputeDevice& device, const Scene& scene, const RenderSettings& settings) : settings_(settings) {
   if (settings.width <= 0 || settings.height <= 0) throw UsageError("the image size must be positive");
+  if (!(settings.clamp >= 0.0f) || std::isinf(settings.clamp)) throw UsageError("--clamp must be a positive number");
   init(device, scene, build_bvh(scene.positions, scene.triangles));
 }
 
@@ -20,7 +23,8 @@ void Renderer::init(ComputeDevice& device, const Scene& scene, const Bvh& bvh) {
   bvh_stats_ = bvh.stats;
   buffers_ = std::make_unique<SceneBuffers>(upload_scene(device, scene, bvh));
   const int rows = settings_.stokes ? 4 : 1;
-  film_ = std::make_unique<DeviceFilm>(device, settings_.width, settings_.height, rows, settings_.bands);
+  film_ = std::make_unique<DeviceFilm>(device, settings_.width, settings_.height, rows, settings_.bands, settings_.clamp,
+                                       settings_.aov_normal || settings_.aov_depth);
   tracer_ = std::make_unique<PathTracer>(device, *buffers_, scene.camera, settings_, *film_);
 }
 

@@ -35,10 +35,16 @@ class Renderer {
   uint32_t samples_per_pixel() const { return tracer_->samples_per_pixel(); }
 
   // The film so far (averaged); with Stokes output `layers` receives S1..S3.
-  FilmImage film(ExrLayers* layers = nullptr) const { return film_->image(samples_per_pixel(), layers); }
+  // With --aov (RenderSettings::aov_normal, aov_depth) `layers` receives those channels.
+  FilmImage film(ExrLayers* layers = nullptr) const { return resolve_film(film_sums(), layers); }
   // The film's sums (film/band_estimator.h), for combining with other films before the
   // bands are resolved.
-  FilmSums film_sums() const { return film_->sums(samples_per_pixel()); }
+  FilmSums film_sums() const {
+    FilmSums f = film_->sums(samples_per_pixel());
+    f.aov_normal = settings_.aov_normal;
+    f.aov_depth = settings_.aov_depth;
+    return f;
+  }
   // XYZ of every Stokes component: rows() × 3 floats per pixel, averaged.
   std::vector<float> stokes_xyz() const { return film_->stokes_xyz(samples_per_pixel()); }
   std::vector<uint32_t> sample_counts() const { return film_->sample_counts(); }

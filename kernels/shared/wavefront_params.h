@@ -21,6 +21,11 @@
  *   film_counters  what the kernels refused over the whole render, STOKES_FILM_COUNTERS
  *                  (uint each, zeroed with the film; the host reads them once, at the end)
  *   band_start/band_step/band_count  the bands (nm)
+ *   film_aov       --aov: AOV_FLOATS (kernels/aov.h) floats per pixel, the first hit's
+ *                  summed normal, depth and hit count (1 float when off)
+ *   aov_enabled    1: the sort adds the first hits to film_aov
+ *   sample_clamp   --clamp: each lane's S0 radiance at most this where a sample reaches
+ *                  the film (S1..S3 scaled with it); 0 = off (kernels/accumulate.cl)
  *   inv_y_integral 1 / ∫ ȳ dλ */
 #ifndef STOKES_WAVEFRONT_PARAMS_H
 #define STOKES_WAVEFRONT_PARAMS_H
@@ -44,6 +49,9 @@
   X(band_start, float)             \
   X(band_step, float)              \
   X(band_count, int)               \
+  X(sample_clamp, float)           \
+  X(film_aov, global float*)       \
+  X(aov_enabled, int)              \
   X(inv_y_integral, float)
 
 /* The entries of film_counters: X(id, what it counts)
