@@ -8,9 +8,24 @@
  * samples a run draws per pixel.
  *
  * The batch estimator of ∫ g(λ) dλ is Σ_k g(λ_k) / (N p(λ_k)) (stratified importance
- * sampling, wavelength.h). Band b of width Δ receives the band average (1/Δ)∫_b L dλ;
- * XYZ receives ∫ L x̄ dλ / ∫ ȳ dλ (a constant spectral radiance 1 has Y = 1).
- * With Stokes output every pixel holds STOKES_ROWS components (S0..S3) of both.
+ * sampling, wavelength.h). XYZ receives ∫ L x̄ dλ / ∫ ȳ dλ (a constant spectral radiance 1
+ * has Y = 1) that way.
+ *
+ * The bands are a ratio of two such sums over the same lanes: with w_k = 1 / (N p(λ_k)) and
+ * [k ∈ b] the lanes that fell in band b of width Δ, band b of a pixel receives
+ * Σ w_k L_k [k ∈ b] / Δ in film_bands and Σ w_k [k ∈ b] / Δ in film_band_weights (every
+ * lane, whatever it carries: a path that brought nothing still tells how much of the band
+ * was sampled), and its estimate is their quotient, formed on the host once the films are
+ * combined (host/film/band_estimator.h). Over n samples the first sum divided by n is the
+ * unbiased estimate of the band average (1/Δ)∫_b L dλ and the second converges to 1, so
+ * the quotient converges to the band average; a spectrum flat over the band gives its
+ * value exactly at any sample count, so a band carries the noise of the transport and not
+ * that of the wavelength draw (docs/rendering.md, "Spectral bands"). The weights are
+ * shared by the STOKES_ROWS components (S0..S3).
+ *
+ * --clamp (sample_clamp > 0): before any of that, each lane's spectral radiance S0 is
+ * limited to sample_clamp and its S1..S3 scaled by the same factor (clamp_factor), so the
+ * bands, ratios of lanes' values, never exceed it; 0: nothing is touched.
  *
  * A sample any of whose additions (any wavelength, any Stokes component) is NaN or
  * infinite is left out whole and counted (film_counters[FILM_NONFINITE_SAMPLES]): the film
@@ -91,6 +106,23 @@ inline void film_add(uint pixel, int c, const FilmLanes* fl, const FilmAdd* a, W
   film_xyz[o + 2] += a->z * inv_y_integral;
 }
 
+/* The wavelength weights w_k / Δ of a sample that was added, to the bands its lanes fell
+ * in (once per sample, for every lane: the denominators of the band estimates). */
+inline void film_add_weights(uint pixel, const FilmLanes* fl, WAVEFRONT_PARAMS) {
+  global float* weights = film_band_weights + (size_t)pixel * band_count;
+  float w[STOKES_NWL];
+  vstoreN(fl->inv_np, 0, w);
+  for (int k = 0; k < STOKES_NWL; ++k)
+    if (fl->band[k] >= 0 && fl->band[k] < band_count && isfinite(w[k])) weights[fl->band[k]] += w[k] / band_step;
+}
+
+/* --clamp (sample_clamp > 0): the factor of each lane that limits its S0 radiance to
+ * sample_clamp, by which all its Stokes components are scaled (the lane's polarisation
+ * kept); 1 where S0 is at most the clamp (NaN: 1, the sample is dropped as before). */
+inline floatN clamp_factor(floatN L0, WAVEFRONT_PARAMS) {
+  return select((floatN)(1.0f), sample_clamp / L0, L0 > sample_clamp);
+}
+
 /* A sample with a value that is not finite: not added (neither its radiance nor its count:
  * the pixel's mean is over the samples that were; host/render/device_film.cpp), counted. */
 inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NONFINITE_SAMPLES]); }
@@ -113,8 +145,11 @@ inline void accumulate_path(int i, WAVEFRONT_PARAMS) {
   const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
   FilmAdd add[STOKES_ROWS];
   int finite = 1;
+  const int clamped = sample_clamp > 0.0f;
+  const floatN f = clamped ? clamp_factor(vloadN((size_t)i * STOKES_ROWS, path_radiance), WAVEFRONT_ARGS) : (floatN)(1.0f);
   for (int c = 0; c < STOKES_ROWS; ++c) {
-    vstoreN(vloadN((size_t)i * STOKES_ROWS + c, path_radiance), 0, L);
+    const floatN Lc = vloadN((size_t)i * STOKES_ROWS + c, path_radiance);
+    vstoreN(clamped ? Lc * f : Lc, 0, L);
     finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
   if (!finite) {
@@ -122,6 +157,7 @@ inline void accumulate_path(int i, WAVEFRONT_PARAMS) {
     return;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
+  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
 }
 
@@ -167,9 +203,14 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
   const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
   FilmAdd add[STOKES_ROWS];
   int finite = 1;
+  float f[STOKES_NWL]; /* --clamp: each lane's factor, from S0 (row 0, formed first) */
   for (int c = 0; c < STOKES_ROWS; ++c) {
     for (int k = 0; k < STOKES_NWL; ++k)
       L[k] = fluo_radiance[COMP(c, k, i)] + fluo_column[COMP(c, k, i)] * light_side[k];
+    if (sample_clamp > 0.0f) {
+      if (c == 0) vstoreN(clamp_factor(vloadN(0, L), WAVEFRONT_ARGS), 0, f);
+      for (int k = 0; k < STOKES_NWL; ++k) L[k] *= f[k];
+    }
     finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
   if (!finite) {
@@ -177,6 +218,7 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
     return;
   }
   for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
+  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
 }
 #endif

@@ -4,8 +4,8 @@
 // on its own film; a device that finishes its passes takes the next sample indices not yet
 // taken (a few consecutive ones at a time where its Renderer draws several samples per
 // pixel in a run: CPU devices), so faster devices take more (dynamic, no speed to measure
-// or guess). The films are
-// combined on the host weighted by their samples. Sample s of pixel p is the same random
+// or guess). The films' sums are added on the host and the bands resolved once from the
+// total (their estimate is a ratio of sums: film/band_estimator.h). Sample s of pixel p is the same random
 // path whichever device draws it (kernels/rng.h), so the image equals the one-device image
 // for the seed within float rounding.
 //
@@ -49,7 +49,7 @@ class MultiDeviceRenderer {
 
   uint32_t samples_per_pixel() const;  // over the devices in use
   SampleRanges sample_ranges() const;  // the sample indices the film holds
-  // The films combined (see Renderer::film); counters summed.
+  // The films' sums added, then resolved (see Renderer::film); counters summed.
   FilmImage film(ExrLayers* layers = nullptr) const;
   std::vector<float> stokes_xyz() const;
   // The samples each pixel kept over the devices (film/film.h: some may be dropped).

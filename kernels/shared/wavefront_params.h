@@ -14,7 +14,11 @@
  *   cam_focus       the distance along forward to the plane in focus (m; used when cam_aperture > 0)
  * Film (host/render/device_film.h), sums over the samples so far:
  *   film_bands     STOKES_ROWS × band_count floats per pixel, band b of component c of pixel
- *                  p at (p·ROWS + c)·band_count + b: band averages of radiance
+ *                  p at (p·ROWS + c)·band_count + b: Σ w_k L_k / band_step over the lanes k
+ *                  that fell in band b, w_k = 1 / (N p(λ_k)) (kernels/accumulate.cl)
+ *   film_band_weights  band_count floats per pixel, band b of pixel p at p·band_count + b:
+ *                  Σ w_k / band_step over the same lanes, whatever they carried; the band's
+ *                  estimate is film_bands / film_band_weights (host/film/band_estimator.h)
  *   film_xyz       STOKES_ROWS × 3 floats per pixel: CIE XYZ, Y normalised to 1 for a
  *                  constant spectral radiance 1
  *   film_samples   samples accumulated per pixel (uint): a sample dropped for a non-finite
@@ -22,6 +26,11 @@
  *   film_counters  what the kernels refused over the whole render, STOKES_FILM_COUNTERS
  *                  (uint each, zeroed with the film; the host reads them once, at the end)
  *   band_start/band_step/band_count  the bands (nm)
+ *   film_aov       --aov: AOV_FLOATS (kernels/aov.h) floats per pixel, the first hit's
+ *                  summed normal, depth and hit count (1 float when off)
+ *   aov_enabled    1: the sort adds the first hits to film_aov
+ *   sample_clamp   --clamp: each lane's S0 radiance at most this where a sample reaches
+ *                  the film (S1..S3 scaled with it); 0 = off (kernels/accumulate.cl)
  *   inv_y_integral 1 / ∫ ȳ dλ */
 #ifndef STOKES_WAVEFRONT_PARAMS_H
 #define STOKES_WAVEFRONT_PARAMS_H
@@ -44,12 +53,16 @@ enum { CAMERA_PERSPECTIVE = 0, CAMERA_ORTHOGRAPHIC = 1 };
 
 #define STOKES_FILM_FIELDS(X)      \
   X(film_bands, global float*)     \
+  X(film_band_weights, global float*) \
   X(film_xyz, global float*)       \
   X(film_samples, global uint*)    \
   X(film_counters, global uint*)   \
   X(band_start, float)             \
   X(band_step, float)              \
   X(band_count, int)               \
+  X(sample_clamp, float)           \
+  X(film_aov, global float*)       \
+  X(aov_enabled, int)              \
   X(inv_y_integral, float)
 
 /* The entries of film_counters: X(id, what it counts)
