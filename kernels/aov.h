@@ -1,6 +1,7 @@
 /* --aov normal,depth (RenderSettings::aov_normal, aov_depth): the first surface a camera ray
  * hits, added to the film by the sort (sort_queue, sort.h) before anything else happens to
- * the path. A pass starts one sample per pixel, so no two work-items add to one pixel.
+ * the path. No two work-items add to one pixel: a pass starts one sample per pixel, and the
+ * host draws one sample per pixel per run while AOVs are on (PathTracer::samples_per_run).
  * film_aov holds AOV_FLOATS floats per pixel: the sums, over the pixel's samples whose camera
  * ray hit a surface, of the shading normal (x, y, z: world space, unit, on the side the
  * camera sees: vertex.h), of the camera-space depth (the hit point's distance along the

@@ -49,7 +49,9 @@ bool chunked_schedule(const RenderSettings& s, const ComputeDevice& device) {
 }
 
 uint32_t samples_per_run_for(const RenderSettings& s, const ComputeDevice& device, const KernelConfig& c) {
-  if (!chunked_schedule(s, device) || c.fluorescence) return 1;
+  // (the AOVs are added to the film where a camera ray first hits, kernels/aov.h: one sample
+  // per pixel in flight at a time)
+  if (!chunked_schedule(s, device) || c.fluorescence || s.aov_normal || s.aov_depth) return 1;
   return s.samples_per_run ? s.samples_per_run : kSamplesPerRun;
 }
 

@@ -114,7 +114,8 @@ class PathTracer {
   // How many samples of a pixel a chunk draws at most: RenderSettings::samples_per_run
   // (kSamplesPerRun by default) with chunks (CPU devices) unless fluorescent paths run
   // (their second accumulate kernel takes paths in queue order, so one pixel's samples must
-  // be in different launches), else 1.
+  // be in different launches) or AOVs are recorded (the sort stage adds them to the film at
+  // a camera ray's first hit, kernels/aov.h), else 1.
   uint32_t samples_per_run() const { return samples_per_run_; }
   uint32_t samples_per_pixel() const { return passes_; }
   // The sample index (within each pixel) of the next pass: 0 at first, then one more after
