@@ -27,6 +27,7 @@
 #include "shared/bvh_layout.h"
 #include "shared/path_state.h"
 #include "shared/wavefront_params.h"
+#include "texture.h"
 
 typedef struct {
   float t;   /* distance along the (not necessarily unit) direction */
@@ -222,17 +223,57 @@ inline bool bvh_any_hit(global const float* nodes, global const float* packs, fl
   }
 }
 
+/* Alpha-masked materials (texture.h, alpha_cut). In a scene with any (alpha_masked > 0) a
+ * hit where its material is cut out is no hit: the ray goes on beyond it, by a new closest-
+ * hit traversal from there (tmin = the cut-out's t; hits count only strictly beyond tmin),
+ * so that the traversal above, all that scenes without masks run, stays as it is. At most
+ * ALPHA_MAX_LAYERS cut-outs are passed along one ray; a ray with more is taken to pass. */
+#define ALPHA_MAX_LAYERS 64
+/* The arguments of bvh_closest_hit_alpha and shadow_ray_clear a wavefront kernel passes on. */
+#define ALPHA_ARGS alpha_masked, triangles, materials, TEXTURE_ARGS
+
+inline Hit bvh_closest_hit_alpha(global const float* nodes, global const float* packs, float3 o, float3 d,
+                                 float tmin, float tmax, uint alpha_masked, global const uint4* triangles,
+                                 global const DeviceMaterial* materials, global const float2* texcoords,
+                                 global const float2* texcoords1, global const DeviceTexture* textures,
+                                 global const float4* texels) {
+  Hit h = bvh_closest_hit(nodes, packs, o, d, tmin, tmax);
+  if (alpha_masked == 0u) return h;
+  for (int layer = 0; h.prim != HIT_NONE &&
+                      alpha_cut(h.prim, h.u, h.v, triangles, materials, texcoords, texcoords1, textures, texels);
+       ++layer) {
+    if (layer == ALPHA_MAX_LAYERS) {
+      h.prim = HIT_NONE;
+      h.t = tmax;
+      break;
+    }
+    h = bvh_closest_hit(nodes, packs, o, d, h.t, tmax);
+  }
+  return h;
+}
+
 /* A shadow ray (origin xyz, w = tmin; direction xyz, w = tmax) reaches its light: nothing
- * in between, and the ray is traceable. One that is not (say, a light point on the origin)
- * is counted in film_counters[FILM_INVALID_RAYS] and reported blocked, so its light is not
- * added. */
+ * in between (cut-outs of alpha-masked materials let it pass), and the ray is traceable.
+ * One that is not (say, a light point on the origin) is counted in
+ * film_counters[FILM_INVALID_RAYS] and reported blocked, so its light is not added. */
 inline bool shadow_ray_clear(global const float* nodes, global const float* packs, float4 o, float4 d,
-                             global uint* film_counters) {
+                             global uint* film_counters, uint alpha_masked, global const uint4* triangles,
+                             global const DeviceMaterial* materials, global const float2* texcoords,
+                             global const float2* texcoords1, global const DeviceTexture* textures,
+                             global const float4* texels) {
   if (!ray_traceable(o.xyz, d.xyz)) {
     atomic_inc(&film_counters[FILM_INVALID_RAYS]);
     return false;
   }
-  return !bvh_any_hit(nodes, packs, o.xyz, d.xyz, o.w, d.w);
+  if (alpha_masked == 0u) return !bvh_any_hit(nodes, packs, o.xyz, d.xyz, o.w, d.w);
+  float tmin = o.w;
+  for (int layer = 0; layer <= ALPHA_MAX_LAYERS; ++layer) {
+    const Hit h = bvh_closest_hit(nodes, packs, o.xyz, d.xyz, tmin, d.w);
+    if (h.prim == HIT_NONE) return true;
+    if (!alpha_cut(h.prim, h.u, h.v, triangles, materials, texcoords, texcoords1, textures, texels)) return false;
+    tmin = h.t;
+  }
+  return true;
 }
 
 #endif

@@ -14,7 +14,7 @@ kernel void connect_shadow_rays(WAVEFRONT_PARAMS) {
   if (i >= queue_counts[QUEUE_SHADOW]) return;
   const float4 o = shadow_o[i];
   const float4 d = shadow_d[i];
-  if (!shadow_ray_clear(bvh_nodes, bvh_packs, o, d, film_counters)) return;
+  if (!shadow_ray_clear(bvh_nodes, bvh_packs, o, d, film_counters, ALPHA_ARGS)) return;
   int path = shadow_path[i];
   global float* target = path_radiance;
 #if STOKES_FLUORESCENCE
@@ -32,5 +32,5 @@ kernel void connect_any_hit(WAVEFRONT_PARAMS) {
   if (i >= queue_counts[QUEUE_SHADOW]) return;
   const float4 o = shadow_o[i];
   const float4 d = shadow_d[i];
-  shadow_visible[i] = shadow_ray_clear(bvh_nodes, bvh_packs, o, d, film_counters) ? 1u : 0u;
+  shadow_visible[i] = shadow_ray_clear(bvh_nodes, bvh_packs, o, d, film_counters, ALPHA_ARGS) ? 1u : 0u;
 }

@@ -18,7 +18,7 @@ STOKES_INLINE float4 extend_path(int path, WAVEFRONT_PARAMS) {
   const float4 d = ray_d[path];
   float4 h;
   if (ray_traceable(o.xyz, d.xyz)) {
-    const Hit r = bvh_closest_hit(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w);
+    const Hit r = bvh_closest_hit_alpha(bvh_nodes, bvh_packs, o.xyz, d.xyz, o.w, d.w, ALPHA_ARGS);
     h = (float4)(r.t, r.u, r.v, as_float(r.prim));
   } else {
     atomic_inc(&film_counters[FILM_INVALID_RAYS]);

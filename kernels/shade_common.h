@@ -108,7 +108,7 @@ STOKES_INLINE void shadow_send(const LightSample* ls, float3 p, float3 ng, float
 #if STOKES_PATH_KERNEL
   float4 so, sd;
   shadow_ray_make(ls, p, ng, gcos, &so, &sd);
-  if (!shadow_ray_clear(bvh_nodes, bvh_packs, so, sd, film_counters)) return;
+  if (!shadow_ray_clear(bvh_nodes, bvh_packs, so, sd, film_counters, ALPHA_ARGS)) return;
   global float* dst = path_radiance;
   int path = target;
 #if STOKES_FLUORESCENCE

@@ -11,6 +11,7 @@
 #include "spectrum_table.h"
 #include "spectral.h"
 #include "bsdf.h"
+#include "texture.h"
 #include "roulette.h"
 
 /* 1: the path goes on (its next ray is set); 0: it ended here. */
@@ -23,6 +24,7 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   SpectralFilter beta = filter_load(path_beta, path); /* the throughput */
   /* per-lane material parameters: pa/pb = reflectance | (n, k) | eta */
   const int dispersive = material_lanes(family, &sp.m, spectra, sp.lambda, v.entering, pa, pb);
+  if (family == MATERIAL_DIFFUSE) texture_reflectance(&sp.m, sp.tri, hit[path], sp.lambda, pa, TEXTURE_ARGS);
   const int single_lane = single_lane_of(sp.flags, beta.v);
   if (single_lane == -2) return 0; /* a dispersed path with nothing left */
   const float alpha = sp.m.roughness;

@@ -346,14 +346,17 @@ TEST(CliBasics, InfoDescribesAGoodScene) {
     EXPECT_TRUE(contains(r.out, s)) << "no '" << s << "' in\n" << r.all();
 }
 
-// What rendering would leave out is said by `info` too, naming the material: a base colour
-// texture (tests/data/scene/primitives.glb has one) is not rendered yet.
-TEST(CliBasics, InfoWarnsOfTexturesNamingTheMaterial) {
+// `info` lists the textures (tests/data/scene/primitives.glb has one): size, format, the
+// materials that use it, its device memory and the texel table's; a rendered texture is
+// not warned about.
+TEST(CliBasics, InfoListsTexturesNamingTheMaterial) {
   const Result r = stokes_run("info " + quote(fs::path(STOKES_TEST_DATA_DIR) / "scene" / "primitives.glb"));
   ASSERT_EQ(r.status, 0) << r.all();
-  EXPECT_TRUE(contains(r.err, "stokes: warning: base colour textures are not rendered yet: material 'textured' uses its "
-                              "baseColorFactor only"))
+  EXPECT_TRUE(contains(r.out, "texture 0 'checker': 2 x 2, PNG, 8-bit; base colour of 'textured', 64 B on the device "
+                              "per material factor"))
       << r.all();
+  EXPECT_TRUE(contains(r.out, "texel table: 4 texels in 1 records, 128 B on the device")) << r.all();
+  EXPECT_FALSE(contains(r.err, "texture")) << r.all();
 }
 
 // ---- bad input files: exit status 1, one message naming the file ---------------------------

@@ -11,6 +11,39 @@
 #include "scene/gltf_loader.h"
 
 namespace stokes::cli {
+namespace {
+
+// The textures: each image's size and format, the device records made of it (one per
+// material factor) and the texel table's memory.
+std::string bytes_text(double b) {
+  char buf[32];
+  if (b < 1024) std::snprintf(buf, sizeof buf, "%.0f B", b);
+  else if (b < 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024);
+  else std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024 * 1024));
+  return buf;
+}
+
+void print_textures(const Scene& scene, const TextureTables& t) {
+  if (scene.textures.empty()) return;
+  for (size_t i = 0; i < scene.textures.size(); ++i) {
+    const Texture& x = scene.textures[i];
+    std::string used;
+    for (const TextureTables::Use& u : t.uses)
+      if (u.texture == int(i)) used += (used.empty() ? "'" : ", '") + u.material + "'";
+    const double bytes = double(x.width) * x.height * 4 * sizeof(float);
+    if (used.empty())
+      std::printf("  texture %zu '%s': %d x %d, %s; not rendered\n", i, x.name.c_str(), x.width, x.height,
+                  x.format.c_str());
+    else
+      std::printf("  texture %zu '%s': %d x %d, %s; base colour of %s, %s on the device per material factor\n", i,
+                  x.name.c_str(), x.width, x.height, x.format.c_str(), used.c_str(), bytes_text(bytes).c_str());
+  }
+  std::printf("  texel table: %zu texels in %zu records, %s on the device (uplifted in %.0f ms)\n",
+              t.texels.size() / 4, t.records.size(), bytes_text(double(t.texel_bytes() + t.record_bytes())).c_str(),
+              t.build_ms);
+}
+
+}  // namespace
 
 int cmd_info(const std::vector<std::string>& argv) {
   const std::vector<OptionDoc> options = {
@@ -42,7 +75,8 @@ int cmd_info(const std::vector<std::string>& argv) {
   const std::vector<std::string> warnings = scene_warnings(scene, args.flag("--verbose"), &condensed);
   print_warnings(warnings, condensed);
   // what the device tables would leave out or change (as stokes render says it)
-  print_warnings(build_scene_tables(scene).warnings, false);
+  const SceneTables tables = build_scene_tables(scene);
+  print_warnings(tables.warnings, false);
   std::printf("scene %s\n", scene.source.c_str());
   std::printf("  %zu triangles, %zu vertices, %zu materials, %zu textures, %zu punctual lights%s\n",
               scene.triangles.size(), scene.positions.size(), scene.materials.size(), scene.textures.size(),
@@ -66,6 +100,7 @@ int cmd_info(const std::vector<std::string>& argv) {
                   r.emission_nm.back(), r.step_nm(), r.worst_column_energy, r.worst_column_nm);
     }
   }
+  print_textures(scene, tables.textures);
   const Bvh bvh = build_bvh(scene.positions, scene.triangles);
   const BvhStats& s = bvh.stats;
   std::printf("  BVH: %.1f ms on %u threads, SAH cost %.2f, %zu wide nodes, %zu leaves, %zu packs (%.0f%% full), "

@@ -25,6 +25,9 @@ SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& 
   b.normals = device.upload(nrm, "the vertex normals");
   b.texcoords = device.upload(uv, "the texture coordinates");
   b.triangles = device.upload(tri, "the triangles");
+  std::vector<cl_float2> uv1(scene.texcoords1.empty() ? 1 : scene.positions.size(), cl_float2{{0.0f, 0.0f}});
+  for (size_t i = 0; i < scene.texcoords1.size() && i < uv1.size(); ++i) uv1[i] = {{scene.texcoords1[i].x, scene.texcoords1[i].y}};
+  b.texcoords1 = device.upload(uv1, "the texture coordinates (TEXCOORD_1)");
   b.triangle_count = scene.triangles.size();
   b.stack_size = bvh.stats.stack_size;
   b.tables = build_scene_tables(scene);
@@ -34,6 +37,9 @@ SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& 
   b.prim_light = device.upload(b.tables.prim_light, "the emitter map");
   b.camera_filters = device.upload(b.tables.camera_filters, "the camera filters");
   b.fluorescence_table = device.upload(b.tables.fluorescence, "the fluorescence matrices");
+  b.textures = device.upload(b.tables.textures.records, "the texture records");
+  b.texels = device.upload(b.tables.textures.texels, "the texel table");
+  b.alpha_masked = (cl_uint)b.tables.alpha_masked;
   b.light_count = (cl_uint)b.tables.lights.size();
   b.environment_light = (cl_int)b.tables.environment_light;
   b.camera_filter_count = (cl_uint)b.tables.camera_filters.size();

@@ -18,6 +18,10 @@ struct SceneBuffers {
   cl::Buffer positions;   // float4 per vertex (w = 1)
   cl::Buffer normals;     // float4 per vertex (w = 0)
   cl::Buffer texcoords;   // float2 per vertex
+  cl::Buffer texcoords1;  // float2 per vertex (TEXCOORD_1), one when the scene has none
+  cl::Buffer textures;    // DeviceTexture per (texture, material factor)
+  cl::Buffer texels;      // float4 per texel (render/texture_tables.h)
+  cl_uint alpha_masked = 0;  // alpha-masked materials (0: traversal ignores materials)
   cl::Buffer triangles;   // uint4 per triangle: v0, v1, v2, material
   cl::Buffer materials;   // DeviceMaterial
   cl::Buffer spectra;     // float, SPECTRUM_SAMPLES per row

@@ -29,7 +29,7 @@ double table_integral(const std::vector<float>& table, int row) {
 }  // namespace
 
 SceneTables build_scene_tables(const Scene& scene) {
-  static_assert(sizeof(DeviceMaterial) == 128, "DeviceMaterial must match the kernels' layout");
+  static_assert(sizeof(DeviceMaterial) == 144, "DeviceMaterial must match the kernels' layout");
   static_assert(sizeof(DeviceLight) == 64, "DeviceLight must match the kernels' layout");
   SceneTables t;
   const CieObserver& cie = cie1931();
@@ -37,10 +37,17 @@ SceneTables build_scene_tables(const Scene& scene) {
   add_spectrum(t.spectra, cie.y);
   add_spectrum(t.spectra, cie.z);
 
-  std::vector<std::string> textured;  // materials whose base colour texture is not rendered
+  t.textures = build_texture_tables(scene);  // render/texture_tables.h
   for (const Material& m : scene.materials) {
     DeviceMaterial d{};
     d.reflectance = d.eta = d.k = d.emission = SPECTRUM_NONE;
+    d.base_texture = t.textures.material_texture[t.materials.size()];
+    d.alpha = (float)m.base_color_factor[3];
+    d.alpha_cutoff = (float)m.alpha_cutoff;
+    if (m.alpha_mask) {
+      d.flags |= MATERIAL_FLAG_ALPHA_MASK;
+      ++t.alpha_masked;
+    }
     switch (m.type) {
       case MaterialType::kDiffuse:
         d.type = MATERIAL_DIFFUSE;
@@ -91,12 +98,12 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.roughness = (float)m.roughness;
     if (m.emissive) d.emission = add_spectrum(t.spectra, m.emission);
     if (m.two_sided) d.flags |= MATERIAL_FLAG_TWO_SIDED;
-    if (m.base_color_texture >= 0) textured.push_back(m.name.empty() ? "#" + std::to_string(t.materials.size()) : m.name);
     t.materials.push_back(d);
   }
   for (const CameraFilter& f : scene.camera.filters) {
     DeviceMaterial d{};
     d.reflectance = d.eta = d.k = d.emission = SPECTRUM_NONE;
+    d.base_texture = -1;
     d.type = MATERIAL_POLARIZER + ((uint32_t)f.type - (uint32_t)MaterialType::kPolarizer);
     d.reflectance = add_spectrum(t.spectra, f.transmittance);
     d.extinction = (float)f.extinction_ratio;
@@ -107,13 +114,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     t.has_polarising = t.has_polarising || f.type != MaterialType::kFilter;
     t.camera_filters.push_back(d);
   }
-  if (!textured.empty()) {
-    std::string names;
-    for (size_t i = 0; i < textured.size() && i < 5; ++i) names += (i ? ", '" : "'") + textured[i] + "'";
-    if (textured.size() > 5) names += " and " + std::to_string(textured.size() - 5) + " more";
-    t.warnings.push_back("base colour textures are not rendered yet: material" + std::string(textured.size() > 1 ? "s " : " ") +
-                         names + (textured.size() > 1 ? " use their" : " uses its") + " baseColorFactor only");
-  }
+  t.warnings.insert(t.warnings.end(), t.textures.warnings.begin(), t.textures.warnings.end());
 
   // scene bounding sphere (for directional and environment light power)
   const Bounds3 b = scene.bounds();

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "kernels/shared/scene_layout.h"
+#include "render/texture_tables.h"
 #include "scene/scene.h"
 
 namespace stokes {
@@ -28,6 +29,8 @@ struct SceneTables {
   std::vector<float> fluorescence;  // the fluorescent materials' matrix blocks
                                     // (render/fluorescence_tables.h)
   std::vector<DeviceMaterial> camera_filters;  // the camera's filters, scene to sensor
+  TextureTables textures;  // the base colour textures' records and texel table
+  uint32_t alpha_masked = 0;  // materials with MATERIAL_FLAG_ALPHA_MASK
   std::vector<std::string> warnings;
 
   int spectrum_rows() const { return (int)(spectra.size() / SPECTRUM_SAMPLES); }

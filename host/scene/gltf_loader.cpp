@@ -63,7 +63,7 @@ const std::set<std::string>& supported_extensions() {
   static const std::set<std::string> s = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
                                           "KHR_materials_ior",   "KHR_materials_transmission",
                                           "STOKES_material",     "STOKES_environment",
-                                          "STOKES_camera"};
+                                          "STOKES_camera",       "KHR_texture_transform"};
   return s;
 }
 
@@ -483,6 +483,17 @@ class Loader {
     opt_integer(*v, "texCoord", object, 0, kMaxIndex, field + ".");
     opt_number(*v, "scale", object, field + ".");
     opt_number(*v, "strength", object, field + ".");
+    opt_object(*v, "extensions", object, field + ".");
+    if (const json* e = member(*v, "extensions")) {
+      const std::string tf = field + ".extensions.KHR_texture_transform";
+      if (const json* t = member(*e, "KHR_texture_transform")) {
+        want_object(*t, object, tf);
+        opt_numbers(*t, "offset", 2, object, tf + ".");
+        opt_number(*t, "rotation", object, tf + ".");
+        opt_numbers(*t, "scale", 2, object, tf + ".");
+        opt_integer(*t, "texCoord", object, 0, kMaxIndex, tf + ".");
+      }
+    }
   }
 
   void prescan() {
@@ -635,6 +646,13 @@ class Loader {
       const json& s = top("samplers")[i];
       const std::string obj = object_label("sampler", s, i);
       for (const char* k : {"magFilter", "minFilter", "wrapS", "wrapT"}) opt_integer(s, k, obj, 0, kMaxIndex);
+      for (const char* k : {"wrapS", "wrapT"})
+        if (const json* w = member(s, k); w && *w != 10497 && *w != 33071 && *w != 33648)
+          fail_at(obj, k, "must be 10497 (REPEAT), 33071 (CLAMP_TO_EDGE) or 33648 (MIRRORED_REPEAT), got " + w->dump());
+      if (const json* f = member(s, "magFilter"); f && *f != 9728 && *f != 9729)
+        fail_at(obj, "magFilter", "must be 9728 (NEAREST) or 9729 (LINEAR), got " + f->dump());
+      if (const json* f = member(s, "minFilter"); f && !(*f >= 9728 && *f <= 9729) && !(*f >= 9984 && *f <= 9987))
+        fail_at(obj, "minFilter", "must be 9728, 9729 or 9984-9987 (NEAREST, LINEAR, the mipmap modes), got " + f->dump());
     }
     for (size_t i = 0; i < top_size("materials"); ++i) {
       const json& m = top("materials")[i];
@@ -911,11 +929,11 @@ class Loader {
 
     m.reflectance = rgb_reflectance_spectrum(base);
     m.roughness = perceptual * perceptual;
+    for (int c = 0; c < 4; ++c)
+      m.base_color_factor[size_t(c)] = unit_interval(pbr.baseColorFactor[size_t(c)], "pbrMetallicRoughness.baseColorFactor");
     if (pbr.baseColorTexture.index >= 0) {
-      if (pbr.baseColorTexture.texCoord != 0)
-        warn(ctx.object + ": baseColorTexture uses TEXCOORD_" +
-             std::to_string(pbr.baseColorTexture.texCoord) + "; only TEXCOORD_0 is read");
       m.base_color_texture = texture_for(pbr.baseColorTexture.index, ctx.object);
+      m.base_color_sampling = texture_sampling(pbr.baseColorTexture, "pbrMetallicRoughness.baseColorTexture", ctx);
     }
     std::vector<std::string> ignored;
     if (pbr.metallicRoughnessTexture.index >= 0) ignored.push_back("metallicRoughnessTexture");
@@ -927,8 +945,17 @@ class Loader {
       for (const auto& s : ignored) list += (list.empty() ? "" : ", ") + s;
       warn(ctx.object + ": ignored textures: " + list);
     }
-    if (gm.alphaMode != "OPAQUE")
-      warn(ctx.object + ": alphaMode " + printable_token(gm.alphaMode) + " is ignored (rendered opaque)");
+    if (gm.alphaMode == "MASK") {
+      m.alpha_mask = true;
+      m.alpha_cutoff = gm.alphaCutoff;
+      if (!std::isfinite(m.alpha_cutoff) || m.alpha_cutoff < 0.0) ctx.fail("alphaCutoff", "must be finite and >= 0");
+    } else if (gm.alphaMode == "BLEND") {
+      m.alpha_mask = true;
+      m.alpha_cutoff = 0.5;
+      warn(ctx.object + ": alphaMode BLEND is rendered as MASK with alphaCutoff 0.5 (no partial transparency)");
+    } else if (gm.alphaMode != "OPAQUE") {
+      warn(ctx.object + ": alphaMode " + printable_token(gm.alphaMode) + " is unknown (rendered opaque)");
+    }
 
     if (transmission > 0.0) {
       if (ior <= 0.0) ctx.fail("extensions.KHR_materials_ior.ior", "must be > 0 for a transmissive material");
@@ -967,6 +994,49 @@ class Loader {
     return m;
   }
 
+  // How a material reads a texture: the sampler of glTF texture `info.index` (its wrap
+  // modes and magnification filter), the texture coordinate set and KHR_texture_transform.
+  TextureSampling texture_sampling(const tg::TextureInfo& info, const std::string& field, const JsonContext& ctx) {
+    TextureSampling ts;
+    const tg::Texture& tex = model_.textures[size_t(info.index)];
+    if (tex.sampler >= 0 && size_t(tex.sampler) < model_.samplers.size()) {
+      const tg::Sampler& sm = model_.samplers[size_t(tex.sampler)];
+      auto wrap = [](int w) {
+        return w == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE     ? TextureWrap::kClampToEdge
+               : w == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? TextureWrap::kMirroredRepeat
+                                                            : TextureWrap::kRepeat;
+      };
+      ts.wrap_s = wrap(sm.wrapS);
+      ts.wrap_t = wrap(sm.wrapT);
+      ts.nearest = sm.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+    }
+    int texcoord = info.texCoord;
+    const json exts = parse_ext(info.extensions_json_string);
+    if (exts.contains("KHR_texture_transform")) {
+      const json& t = exts["KHR_texture_transform"];  // types checked by the prescan
+      double ox = 0, oy = 0, rot = 0, sx = 1, sy = 1;
+      if (t.contains("offset")) ox = t["offset"][0].get<double>(), oy = t["offset"][1].get<double>();
+      if (t.contains("rotation")) rot = t["rotation"].get<double>();
+      if (t.contains("scale")) sx = t["scale"][0].get<double>(), sy = t["scale"][1].get<double>();
+      if (t.contains("texCoord")) texcoord = t["texCoord"].get<int>();
+      // offset · rotation · scale: u' = cos r · sx u + sin r · sy v + ox, v' = −sin r · sx u + cos r · sy v + oy
+      const double c = std::cos(rot), sn = std::sin(rot);
+      const double m[6] = {c * sx, sn * sy, ox, -sn * sx, c * sy, oy};
+      for (int k = 0; k < 6; ++k) {
+        if (!(std::fabs(m[k]) <= kMaxFloat))
+          ctx.fail(field + ".extensions.KHR_texture_transform", "the transform is not finite in single precision");
+        ts.transform[size_t(k)] = float(m[k]);
+      }
+    }
+    if (texcoord > 1) {
+      warn(ctx.object + ": " + field + " uses TEXCOORD_" + std::to_string(texcoord) +
+           "; only TEXCOORD_0 and TEXCOORD_1 are read (TEXCOORD_0 used)");
+      texcoord = 0;
+    }
+    ts.texcoord = texcoord;
+    return ts;
+  }
+
   int texture_for(int texture_index, const std::string& owner) {
     if (texture_index < 0 || size_t(texture_index) >= model_.textures.size())
       fail(owner + ": baseColorTexture.index " + std::to_string(texture_index) + " is out of range (" +
@@ -991,6 +1061,12 @@ class Loader {
                                                                        : "image " + std::to_string(source));
     t.width = img.width;
     t.height = img.height;
+    {
+      std::string kind = img.mimeType == "image/png" ? "PNG" : img.mimeType == "image/jpeg" ? "JPEG" : "";
+      const std::string ext = img.uri.size() >= 4 ? img.uri.substr(img.uri.size() - 4) : "";
+      if (kind.empty()) kind = ext == ".png" || ext == ".PNG" ? "PNG" : ext == ".jpg" || ext == ".JPG" || ext == "jpeg" ? "JPEG" : "image";
+      t.format = kind + ", " + std::to_string(img.bits) + "-bit";
+    }
     const size_t texels = size_t(img.width) * size_t(img.height);
     t.rgba.resize(texels * 4);
     std::array<float, 256> lut8{};
@@ -1390,7 +1466,7 @@ class Loader {
     const AccessorView pos =
         accessor(pos_index, label + " POSITION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
     const size_t n = pos.count;
-    std::optional<AccessorView> nrm, uv;
+    std::optional<AccessorView> nrm, uv, uv1;
     if (int i = attr("NORMAL"); i >= 0) {
       nrm = accessor(i, label + " NORMAL", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
       if (nrm->count != n)
@@ -1404,6 +1480,15 @@ class Loader {
                     true);
       if (uv->count != n)
         fail(label + ": TEXCOORD_0 has " + std::to_string(uv->count) + " elements but POSITION has " +
+             std::to_string(n));
+    }
+    if (int i = attr("TEXCOORD_1"); i >= 0) {
+      uv1 = accessor(i, label + " TEXCOORD_1", TINYGLTF_TYPE_VEC2,
+                     {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                     true);
+      if (uv1->count != n)
+        fail(label + ": TEXCOORD_1 has " + std::to_string(uv1->count) + " elements but POSITION has " +
              std::to_string(n));
     }
 
@@ -1466,6 +1551,13 @@ class Loader {
     auto texcoord = [&](uint32_t i) {
       return uv ? glm::vec2(float(uv->get(i, 0)), float(uv->get(i, 1))) : glm::vec2(0.0f);
     };
+    // TEXCOORD_1: kept once any primitive has it, (0, 0) for the vertices of those without
+    if (uv1 && scene_.texcoords1.size() < scene_.positions.size())
+      scene_.texcoords1.resize(scene_.positions.size(), glm::vec2(0.0f));
+    auto push_texcoord1 = [&](uint32_t i) {
+      if (!scene_.texcoords1.empty() || uv1)
+        scene_.texcoords1.push_back(uv1 ? glm::vec2(float(uv1->get(i, 0)), float(uv1->get(i, 1))) : glm::vec2(0.0f));
+    };
 
     if (scene_.positions.size() + (nrm ? n : 3 * tris.size()) > std::numeric_limits<uint32_t>::max())
       fail(label + ": the scene has more than 2^32 vertices");
@@ -1477,6 +1569,7 @@ class Loader {
         glm::dvec3 nn = normal_matrix * glm::dvec3(nrm->get(i, 0), nrm->get(i, 1), nrm->get(i, 2));
         scene_.normals.push_back(safe_normalize(nn, glm::vec3(0.0f, 0.0f, 1.0f)));
         scene_.texcoords.push_back(texcoord(i));
+        push_texcoord1(i);
       }
       for (auto t : tris) {
         if (flip) std::swap(t[1], t[2]);
@@ -1494,6 +1587,7 @@ class Loader {
           scene_.positions.push_back(glm::vec3(ps[k]));
           scene_.normals.push_back(fn);
           scene_.texcoords.push_back(texcoord(t[size_t(k)]));
+          push_texcoord1(t[size_t(k)]);
         }
         scene_.triangles.push_back({{v0, v0 + 1, v0 + 2}, material});
       }

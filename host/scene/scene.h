@@ -41,6 +41,18 @@ enum class IorModel : uint32_t {
   kSellmeier = 1,  // `sellmeier` coefficients (a named glass or explicit)
 };
 
+// How a material samples one of its textures: glTF's textureInfo (texCoord), the texture's
+// sampler (wrap modes, filters) and KHR_texture_transform (docs/scene-format.md, Textures).
+enum class TextureWrap : uint32_t { kRepeat = 0, kClampToEdge = 1, kMirroredRepeat = 2 };
+struct TextureSampling {
+  int texcoord = 0;  // TEXCOORD_<n>, 0 or 1 (KHR_texture_transform.texCoord overrides textureInfo's)
+  TextureWrap wrap_s = TextureWrap::kRepeat, wrap_t = TextureWrap::kRepeat;
+  bool nearest = false;  // magFilter NEAREST; else LINEAR (bilinear)
+  // uv' = (t[0] u + t[1] v + t[2], t[3] u + t[4] v + t[5]): KHR_texture_transform's
+  // offset · rotation · scale
+  std::array<float, 6> transform{{1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f}};
+};
+
 struct Material {
   std::string name;
   MaterialType type = MaterialType::kDiffuse;
@@ -48,6 +60,12 @@ struct Material {
   // diffuse (also the base colour of core glTF materials)
   Spectrum reflectance = Spectrum::constant(0.8);
   int base_color_texture = -1;  // index into Scene::textures, multiplies reflectance; -1: none
+  TextureSampling base_color_sampling;              // how base_color_texture is read
+  std::array<double, 4> base_color_factor{{1.0, 1.0, 1.0, 1.0}};  // linear RGBA; the texture's multiplier
+  // glTF alphaMode MASK (and BLEND, rendered as MASK at 0.5): the surface is not there where
+  // the base colour alpha (texture alpha × factor alpha) is below alpha_cutoff
+  bool alpha_mask = false;
+  double alpha_cutoff = 0.5;
 
   // conductor
   Spectrum eta = Spectrum::constant(1.0);
@@ -104,6 +122,7 @@ struct Texture {
   std::string name;
   int width = 0, height = 0;
   std::vector<float> rgba;  // linear, row-major from the top row, 4 floats per texel
+  std::string format;       // the file's: "PNG, 8-bit", "JPEG, 8-bit", "PNG, 16-bit", ...
 };
 
 // KHR_lights_punctual, converted to radiometric units.
@@ -185,6 +204,7 @@ struct Scene {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;    // shading normals (face normals where the file has none)
   std::vector<glm::vec2> texcoords;  // (0,0) where the file has none
+  std::vector<glm::vec2> texcoords1;  // TEXCOORD_1; empty when no primitive has it, else (0,0) where none
   std::vector<Triangle> triangles;
 
   std::vector<Material> materials;  // the last one may be the default material

@@ -16,6 +16,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
 
 #include "common/error.h"
 #include "common/paths.h"
@@ -379,6 +382,162 @@ Spectrum rgb_illuminant_spectrum(const Vec3d& linear_srgb) {
   const Spectrum d65 = named_spectrum("D65");
   return Spectrum::sampled(300.0, 830.0, 1.0,
                            [&](double l) { return scale * p(l) * d65(l); });
+}
+
+// ---- many colours: the coefficient grid -----------------------------------------------------
+
+namespace {
+
+constexpr int kGrid = kSigmoidGridSize;
+
+// The z (largest component) of grid node k: smoothstep(smoothstep(k / (kGrid − 1))), dense
+// near 0 and 1 where the coefficients change fastest; kept off 0 (black is a grey).
+double grid_z(int k) {
+  auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
+  return std::max(smooth(smooth(double(k) / (kGrid - 1))), 1e-6);
+}
+
+struct SigmoidGrid {
+  std::mutex mutex;
+  std::vector<SigmoidPolynomial> node;  // [((axis * kGrid + zi) * kGrid + yi) * kGrid + xi]
+  std::vector<unsigned char> fitted;
+  std::array<double, kGrid> z{};
+  SigmoidGrid() : node(size_t(3) * kGrid * kGrid * kGrid), fitted(node.size(), 0) {
+    for (int k = 0; k < kGrid; ++k) z[size_t(k)] = grid_z(k);
+  }
+  static size_t index(int axis, int zi, int yi, int xi) {
+    return ((size_t(axis) * kGrid + size_t(zi)) * kGrid + size_t(yi)) * kGrid + size_t(xi);
+  }
+  Vec3d colour(size_t i) const {
+    const int xi = int(i % kGrid), yi = int(i / kGrid % kGrid), zi = int(i / (kGrid * kGrid) % kGrid),
+              axis = int(i / (size_t(kGrid) * kGrid * kGrid));
+    const double zz = z[size_t(zi)];
+    Vec3d c{};
+    c[size_t(axis)] = zz;
+    c[size_t((axis + 1) % 3)] = zz * double(xi) / (kGrid - 1);
+    c[size_t((axis + 2) % 3)] = zz * double(yi) / (kGrid - 1);
+    return c;
+  }
+};
+
+SigmoidGrid& sigmoid_grid() {
+  static SigmoidGrid g;
+  return g;
+}
+
+// A colour's cell: its axis, the lower node per coordinate and the fractions.
+struct GridCell {
+  int axis, xi, yi, zi;
+  double fx, fy, fz;
+};
+GridCell grid_cell(const Vec3d& rgb, const std::array<double, kGrid>& z) {
+  GridCell c{};
+  c.axis = rgb[0] >= rgb[1] && rgb[0] >= rgb[2] ? 0 : (rgb[1] >= rgb[2] ? 1 : 2);
+  const double zz = rgb[size_t(c.axis)];
+  const double x = rgb[size_t((c.axis + 1) % 3)] / zz * (kGrid - 1),
+               y = rgb[size_t((c.axis + 2) % 3)] / zz * (kGrid - 1);
+  c.xi = std::min(int(x), kGrid - 2);
+  c.yi = std::min(int(y), kGrid - 2);
+  c.fx = x - c.xi;
+  c.fy = y - c.yi;
+  const auto up = std::upper_bound(z.begin(), z.end(), zz);
+  c.zi = std::clamp(int(up - z.begin()) - 1, 0, kGrid - 2);
+  c.fz = std::clamp((zz - z[size_t(c.zi)]) / (z[size_t(c.zi) + 1] - z[size_t(c.zi)]), 0.0, 1.0);
+  return c;
+}
+
+}  // namespace
+
+std::vector<SigmoidPolynomial> fit_sigmoid_polynomials(const std::vector<Vec3d>& linear_srgb) {
+  SigmoidGrid& g = sigmoid_grid();
+  std::lock_guard<std::mutex> lock(g.mutex);
+  std::vector<Vec3d> rgb(linear_srgb.size());
+  std::vector<GridCell> cells(linear_srgb.size());
+  std::vector<size_t> missing;
+  for (size_t i = 0; i < rgb.size(); ++i) {
+    rgb[i] = clamp01(linear_srgb[i]);
+    const Vec3d& c = rgb[i];
+    if (c[0] == c[1] && c[1] == c[2]) continue;  // a grey (black included): exact
+    cells[i] = grid_cell(c, g.z);
+    const GridCell& k = cells[i];
+    for (int d = 0; d < 8; ++d) {
+      const size_t n = SigmoidGrid::index(k.axis, k.zi + (d >> 2), k.yi + ((d >> 1) & 1), k.xi + (d & 1));
+      if (!g.fitted[n]) {
+        g.fitted[n] = 1;
+        missing.push_back(n);
+      }
+    }
+  }
+  // Fit the missing nodes on every core, a plane (fixed axis and z) per task in order of
+  // (y, x): each node starts from the coefficients of its left or lower neighbour when that
+  // one is fitted (Levenberg–Marquardt converges in a few steps from there), else from grey.
+  std::sort(missing.begin(), missing.end());
+  constexpr size_t kPlane = size_t(kGrid) * kGrid;
+  std::vector<size_t> plane_start;
+  for (size_t j = 0; j < missing.size(); ++j)
+    if (j == 0 || missing[j] / kPlane != missing[j - 1] / kPlane) plane_start.push_back(j);
+  plane_start.push_back(missing.size());
+  const unsigned threads = std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(),
+                                                           unsigned(plane_start.size() - 1)));
+  const ColourTables& t = tables();
+  auto fit_node = [&](size_t n) {
+    const Vec3d c = g.colour(n);
+    if (c[0] == c[1] && c[1] == c[2]) return fit_sigmoid_polynomial(c);
+    // a neighbour fitted before this batch, or just now by this task (in order)
+    const size_t from = n % kGrid > 0 && g.fitted[n - 1] ? n - 1
+                        : (n / kGrid % kGrid > 0 && g.fitted[n - kGrid] ? n - kGrid : n);
+    if (from != n) {
+      const SigmoidPolynomial& q = g.node[from];
+      Vec3d coef{q.c0 * kTW * kTW, q.c1 * kTW + 2.0 * q.c0 * kT0 * kTW, q.c2 + q.c1 * kT0 + q.c0 * kT0 * kT0};
+      const Vec3d lab = xyz_to_lab(linear_srgb_to_xyz(c), t.white);
+      if (std::isfinite(coef[0] + coef[1] + coef[2]) && std::fabs(coef[2]) < 1e6 &&
+          levenberg_marquardt(coef, lab, t, 50, 1e-10) < 1e-8) {
+        SigmoidPolynomial p;
+        p.c0 = coef[0] / (kTW * kTW);
+        p.c1 = coef[1] / kTW - 2.0 * coef[0] * kT0 / (kTW * kTW);
+        p.c2 = coef[0] * kT0 * kT0 / (kTW * kTW) - coef[1] * kT0 / kTW + coef[2];
+        return p;
+      }
+    }
+    return fit_sigmoid_polynomial(c);
+  };
+  std::vector<std::thread> pool;
+  for (unsigned th = 0; th < threads; ++th)
+    pool.emplace_back([&, th] {
+      for (size_t r = th; r + 1 < plane_start.size(); r += threads)
+        for (size_t j = plane_start[r]; j < plane_start[r + 1]; ++j) g.node[missing[j]] = fit_node(missing[j]);
+    });
+  for (std::thread& th : pool) th.join();
+
+  // the interpolation, on every core
+  std::vector<SigmoidPolynomial> out(rgb.size());
+  auto interpolate = [&](size_t from, size_t to) {
+    for (size_t i = from; i < to; ++i) {
+      const Vec3d& c = rgb[i];
+      if (c[0] == c[1] && c[1] == c[2]) {
+        out[i] = grey_polynomial(c[0]);
+        continue;
+      }
+      const GridCell& k = cells[i];
+      SigmoidPolynomial p;
+      for (int d = 0; d < 8; ++d) {
+        const double w = ((d & 1) ? k.fx : 1.0 - k.fx) * (((d >> 1) & 1) ? k.fy : 1.0 - k.fy) *
+                         ((d >> 2) ? k.fz : 1.0 - k.fz);
+        const SigmoidPolynomial& q =
+            g.node[SigmoidGrid::index(k.axis, k.zi + (d >> 2), k.yi + ((d >> 1) & 1), k.xi + (d & 1))];
+        p.c0 += w * q.c0;
+        p.c1 += w * q.c1;
+        p.c2 += w * q.c2;
+      }
+      out[i] = p;
+    }
+  };
+  const unsigned workers = rgb.size() < 4096 ? 1u : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> parts;
+  for (unsigned w = 0; w < workers; ++w)
+    parts.emplace_back(interpolate, rgb.size() * w / workers, rgb.size() * (w + 1) / workers);
+  for (std::thread& th : parts) th.join();
+  return out;
 }
 
 }  // namespace stokes

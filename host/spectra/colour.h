@@ -2,6 +2,7 @@
 // Colorimetry: CIE 1931 2° observer, XYZ <-> linear sRGB (Rec. 709 primaries, D65 white),
 // and the RGB -> spectrum uplift.
 #include <array>
+#include <vector>
 
 #include "spectra/spectrum.h"
 
@@ -35,6 +36,15 @@ struct SigmoidPolynomial {
   double operator()(double lambda_nm) const;
 };
 SigmoidPolynomial fit_sigmoid_polynomial(const Vec3d& linear_srgb);
+// The same for many colours at once (texels), fast: greys exactly, other colours from
+// coefficients interpolated trilinearly in a grid of fitted colours (the layout of Jakob &
+// Hanika's tables: the largest component z on a smoothstep² scale, the other two as
+// fractions of it, kSigmoidGridSize nodes per axis). The nodes a batch needs are fitted
+// on first use (on every core) and kept for the process; thread-safe. The spectra stay in
+// [0, 1] (they are sigmoids); the grid's colour error is below 1e-2 per linear-sRGB
+// component (tests/texture_test.cpp).
+constexpr int kSigmoidGridSize = 24;
+std::vector<SigmoidPolynomial> fit_sigmoid_polynomials(const std::vector<Vec3d>& linear_srgb);
 // The uplifted reflectance as a tabulated spectrum (1 nm, 300–830 nm).
 Spectrum rgb_reflectance_spectrum(const Vec3d& linear_srgb);
 // An emission spectrum for an unbounded linear-sRGB colour: scale · s(λ) · D65(λ) with

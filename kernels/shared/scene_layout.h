@@ -37,6 +37,8 @@
 
 #define MATERIAL_FLAG_TWO_SIDED 1u /* emits from both faces */
 #define MATERIAL_FLAG_SELLMEIER 2u /* dielectric ior from the Sellmeier coefficients */
+#define MATERIAL_FLAG_ALPHA_MASK 256u /* glTF alphaMode MASK: no surface where the base colour
+                                         alpha is below alpha_cutoff (kernels/texture.h) */
 
 typedef struct {
   unsigned int type;   /* MATERIAL_* */
@@ -67,7 +69,12 @@ typedef struct {
   int fluo_lobe_elastic;      /* spectrum rows: the expected contribution of each lobe at an */
   int fluo_lobe_fluorescent;  /* emission wavelength, for the choice between the lobes */
   float pad3[3];
-} DeviceMaterial; /* 32 × 4 bytes */
+  /* the base colour texture (kernels/texture.h) */
+  int base_texture;   /* its DeviceTexture, -1: none (the reflectance spectrum row applies) */
+  float alpha_cutoff; /* MATERIAL_FLAG_ALPHA_MASK: cut out where alpha < alpha_cutoff */
+  float alpha;        /* the alpha without a texture (baseColorFactor's) */
+  float pad_tex;
+} DeviceMaterial; /* 36 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
 #define LIGHT_POINT 1       /* intensity W·sr⁻¹·nm⁻¹ */
@@ -90,11 +97,35 @@ typedef struct {
   float pad;
 } DeviceLight; /* 16 × 4 bytes */
 
+/* A texture as a material reads it (kernels/texture.h): a block of width × height texels of
+ * the texel table, row-major from the image's top row, each float4 (c0, c1, c2, alpha) with
+ * (c0, c1, c2) the sigmoid-polynomial uplift (kernels/rgb_spectrum.h, scale 1) of the
+ * texel's linear-sRGB colour times the material's baseColorFactor. */
+#define TEXTURE_WRAP_REPEAT 0
+#define TEXTURE_WRAP_CLAMP 1  /* CLAMP_TO_EDGE */
+#define TEXTURE_WRAP_MIRROR 2 /* MIRRORED_REPEAT */
+#define TEXTURE_FLAG_NEAREST 1u /* magnification NEAREST; else bilinear */
+
+typedef struct {
+  int offset;            /* its first texel in the texel table */
+  int width, height;
+  int texcoord;          /* 0: TEXCOORD_0, 1: TEXCOORD_1 */
+  unsigned int wrap_s, wrap_t; /* TEXTURE_WRAP_* */
+  unsigned int flags;    /* TEXTURE_FLAG_* */
+  float pad;
+  float transform[6];    /* uv' = (t0 u + t1 v + t2, t3 u + t4 v + t5): KHR_texture_transform */
+  float pad2[2];
+} DeviceTexture; /* 16 × 4 bytes */
+
 /* The scene as every wavefront kernel receives it (path_args.h), declared once for the
  * host (host/render/scene_buffers.h holds a member of each name) and the kernels:
  *   X(name, OpenCL C parameter declaration)
  *   bvh_nodes, bvh_packs  the 8-wide BVH (shared/bvh_layout.h)
  *   positions, normals    float4 per vertex (w = 1, resp. 0); texcoords float2 per vertex
+ *   texcoords1            TEXCOORD_1, float2 per vertex (one entry when the scene has none)
+ *   textures, texels      DeviceTexture per (texture, material factor); the texel table
+ *   alpha_masked          how many materials are MATERIAL_FLAG_ALPHA_MASK (0: traversal never
+ *                         looks at a hit's material)
  *   triangles             v0, v1, v2, material
  *   materials, spectra    DeviceMaterial table; the spectrum table (SPECTRUM_SAMPLES per row)
  *   lights, light_count   DeviceLight table (pmf ∝ power)
@@ -109,6 +140,10 @@ typedef struct {
   X(positions, global const float4*)                    \
   X(normals, global const float4*)                      \
   X(texcoords, global const float2*)                    \
+  X(texcoords1, global const float2*)                   \
+  X(textures, global const DeviceTexture*)              \
+  X(texels, global const float4*)                       \
+  X(alpha_masked, uint)                                 \
   X(triangles, global const uint4*)                     \
   X(materials, global const DeviceMaterial*)            \
   X(spectra, global const float*)                       \

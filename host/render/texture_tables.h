@@ -1,0 +1,33 @@
+#pragma once
+// The base colour textures on the device (kernels/texture.h): one DeviceTexture record per
+// (texture, material factor) that a rendered material uses, and the texel table, float4
+// (c0, c1, c2, alpha) per texel, (c0, c1, c2) the sigmoid-polynomial uplift of the texel's
+// linear-sRGB colour times the material's baseColorFactor (fit_sigmoid_polynomials).
+#include <string>
+#include <vector>
+
+#include "kernels/shared/scene_layout.h"
+#include "scene/scene.h"
+
+namespace stokes {
+
+struct TextureTables {
+  std::vector<DeviceTexture> records;
+  std::vector<float> texels;           // 4 floats per texel
+  std::vector<int> material_texture;   // per material: its record, -1 for none
+  // per record, for reports: the scene texture and the material it was made for
+  struct Use {
+    int texture = -1;
+    std::string material;
+  };
+  std::vector<Use> uses;
+  std::vector<std::string> warnings;   // textures that are not rendered, naming the materials
+  double build_ms = 0.0;               // the uplift of every texel
+
+  size_t texel_bytes() const { return texels.size() * sizeof(float); }
+  size_t record_bytes() const { return records.size() * sizeof(DeviceTexture); }
+};
+
+TextureTables build_texture_tables(const Scene& scene);
+
+}  // namespace stokes

@@ -1,0 +1,127 @@
+/* Base colour textures (shared/scene_layout.h: DeviceTexture and the texel table). A
+ * diffuse vertex (shade_plain.h, shade_polarised.h) calls texture_reflectance after
+ * material_lanes: it looks the material's texture up at the hit's texture coordinates
+ * (barycentric, then KHR_texture_transform, then the sampler's wrap modes and filter) and
+ * evaluates the sigmoid-polynomial spectra (rgb_spectrum.h) of the one (NEAREST) or four
+ * (bilinear) texels it reads per lane, summed by weight, so that a filtered reflectance is
+ * the weighted mean of the texels' spectra and stays in [0, 1]. Untextured materials pay
+ * one branch in the diffuse families only.
+ *
+ * glTF's texture coordinates: (0, 0) is the top-left corner of the image, u to the right,
+ * v down; texel (x, y) covers [x, x + 1) / width × [y, y + 1) / height, its centre at
+ * ((x + ½) / width, (y + ½) / height). Bilinear filtering interpolates between centres. */
+#ifndef STOKES_TEXTURE_H
+#define STOKES_TEXTURE_H
+
+#include "rgb_spectrum.h"
+#include "shared/scene_layout.h"
+
+/* Texel index i into [0, n) by the wrap mode, for the i that texture_reduce's coordinates
+ * give: in [-1, n] (repeat), [-1, 2n] (mirror), anything (clamp). No integer division. */
+inline int texture_wrap(int i, int n, uint mode) {
+  if (mode == TEXTURE_WRAP_CLAMP) return clamp(i, 0, n - 1);
+  if (mode == TEXTURE_WRAP_MIRROR) {
+    if (i < 0) i = -1 - i;
+    if (i >= 2 * n) i -= 2 * n;
+    return clamp(i < n ? i : 2 * n - 1 - i, 0, n - 1);
+  }
+  if (i < 0) i += n;
+  if (i >= n) i -= n;
+  return clamp(i, 0, n - 1);
+}
+
+/* A texture coordinate reduced by the wrap mode's period before it is scaled to texels (so
+ * that large coordinates keep their fraction): repeat to [0, 1), mirror to [0, 2), clamp to
+ * [-1, 2] (everything beyond an edge reads the edge texel); not finite: 0. */
+inline float texture_reduce(float u, uint mode) {
+  if (!isfinite(u)) return 0.0f;
+  if (mode == TEXTURE_WRAP_REPEAT) return u - floor(u);
+  if (mode == TEXTURE_WRAP_MIRROR) return u - 2.0f * floor(0.5f * u);
+  return clamp(u, -1.0f, 2.0f);
+}
+
+/* The arguments of texture_reflectance and alpha_cut that a wavefront kernel passes on. */
+#define TEXTURE_ARGS texcoords, texcoords1, textures, texels
+
+/* The texels that texture t reads at the hit (b1, b2) of triangle `tri` (glTF texture
+ * coordinates -> KHR_texture_transform -> wrap -> filter): their indices in the texel table
+ * and weights; NEAREST reads one (weights 1, 0, 0, 0, the same texel four times). */
+inline void texture_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, global const float2* texcoords,
+                         global const float2* texcoords1, int* idx, float* w) {
+  global const float2* tc = t->texcoord == 1 ? texcoords1 : texcoords;
+  const float2 uv0 = (1.0f - b1 - b2) * tc[tri.x] + b1 * tc[tri.y] + b2 * tc[tri.z];
+  const float u = texture_reduce(t->transform[0] * uv0.x + t->transform[1] * uv0.y + t->transform[2], t->wrap_s);
+  const float v = texture_reduce(t->transform[3] * uv0.x + t->transform[4] * uv0.y + t->transform[5], t->wrap_t);
+  const float fw = (float)t->width, fh = (float)t->height;
+  if (t->flags & TEXTURE_FLAG_NEAREST) {
+    const int x = texture_wrap((int)floor(u * fw), t->width, t->wrap_s);
+    const int y = texture_wrap((int)floor(v * fh), t->height, t->wrap_t);
+    idx[0] = idx[1] = idx[2] = idx[3] = t->offset + y * t->width + x;
+    w[0] = 1.0f;
+    w[1] = w[2] = w[3] = 0.0f;
+    return;
+  }
+  const float fx = u * fw - 0.5f, fy = v * fh - 0.5f;
+  const float x0f = floor(fx), y0f = floor(fy);
+  const float ax = fx - x0f, ay = fy - y0f;
+  const int xa = texture_wrap((int)x0f, t->width, t->wrap_s), xb = texture_wrap((int)x0f + 1, t->width, t->wrap_s);
+  const int ya = texture_wrap((int)y0f, t->height, t->wrap_t), yb = texture_wrap((int)y0f + 1, t->height, t->wrap_t);
+  idx[0] = t->offset + ya * t->width + xa;
+  idx[1] = t->offset + ya * t->width + xb;
+  idx[2] = t->offset + yb * t->width + xa;
+  idx[3] = t->offset + yb * t->width + xb;
+  w[0] = (1.0f - ax) * (1.0f - ay);
+  w[1] = ax * (1.0f - ay);
+  w[2] = (1.0f - ax) * ay;
+  w[3] = ax * ay;
+}
+
+/* A textured diffuse material's reflectance per lane at the hit (t, b1, b2, prim) of
+ * triangle `tri`, into pa (which holds the untextured one from material_lanes); nothing for
+ * an untextured material. */
+inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, const float* lambda, float* pa,
+                                global const float2* texcoords, global const float2* texcoords1,
+                                global const DeviceTexture* textures, global const float4* texels) {
+  if (m->base_texture < 0) return;
+  const DeviceTexture t = textures[m->base_texture];
+  int idx[4];
+  float w[4];
+  texture_taps(&t, tri, hit.y, hit.z, texcoords, texcoords1, idx, w);
+  const floatN l = vloadN(0, lambda);
+  /* each texel's spectrum with its weight in the scale slot (a reflectance's scale is 1) */
+  float4 c = texels[idx[0]];
+  c.w = w[0];
+  floatN r = rgb_sigmoid_lanes(c, l);
+  if (!(t.flags & TEXTURE_FLAG_NEAREST)) {
+    for (int k = 1; k < 4; ++k) {
+      c = texels[idx[k]];
+      c.w = w[k];
+      r += rgb_sigmoid_lanes(c, l);
+    }
+    r = fmin(r, (floatN)(1.0f));
+  }
+  vstoreN(r, 0, pa);
+}
+
+/* 1 when the hit (b1, b2) of triangle `prim` is cut out: its material is alpha-masked and
+ * the alpha there (the texture's filtered alpha times the factor's, or the factor's alone)
+ * is below its cutoff. */
+inline int alpha_cut(int prim, float b1, float b2, global const uint4* triangles,
+                     global const DeviceMaterial* materials, global const float2* texcoords,
+                     global const float2* texcoords1, global const DeviceTexture* textures,
+                     global const float4* texels) {
+  const uint4 tri = triangles[prim];
+  global const DeviceMaterial* m = materials + tri.w;
+  if (!(m->flags & MATERIAL_FLAG_ALPHA_MASK)) return 0;
+  float alpha = m->alpha;
+  if (m->base_texture >= 0) {
+    const DeviceTexture t = textures[m->base_texture];
+    int idx[4];
+    float w[4];
+    texture_taps(&t, tri, b1, b2, texcoords, texcoords1, idx, w);
+    alpha = w[0] * texels[idx[0]].w + w[1] * texels[idx[1]].w + w[2] * texels[idx[2]].w + w[3] * texels[idx[3]].w;
+  }
+  return alpha < m->alpha_cutoff;
+}
+
+#endif

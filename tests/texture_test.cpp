@@ -1,0 +1,416 @@
+// Base colour textures rendered on the device (kernels/texture.h, render/texture_tables.h),
+// through real renders of glTF files written here: the texture furnace (a textured plane
+// under a uniform environment reflects each texel's colour), the sampler's wrap modes and
+// KHR_texture_transform against texel lookups computed by hand, and the uplift's colour.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "render/texture_tables.h"
+#include "scene/gltf_loader.h"
+#include "spectra/colour.h"
+#include "support/scene_builder.h"
+
+extern "C" int stbi_write_png(char const* filename, int w, int h, int comp, const void* data, int stride_in_bytes);
+
+namespace stokes {
+namespace {
+
+using namespace test;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+double srgb_to_linear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("stokes_texture_test_" + std::to_string(getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// One quad of a test scene: corners counter-clockwise seen from +z, their TEXCOORD_0 (and
+// TEXCOORD_1 if any) and the material (glTF JSON) it uses.
+struct Quad {
+  std::array<glm::vec3, 4> p;
+  std::array<glm::vec2, 4> uv;
+  std::vector<glm::vec2> uv1;
+  json material;
+};
+
+// The quad [xl, xr] × [yb, yt] of the plane z = 0, facing +z, its texture coordinates from
+// lo at the top-left corner (xl, yt) to hi at the bottom-right (glTF: v grows downwards).
+Quad plane_quad(float xl, float xr, float yb, float yt, float lo, float hi, json material) {
+  Quad q;
+  q.p = {glm::vec3(xl, yb, 0), glm::vec3(xr, yb, 0), glm::vec3(xr, yt, 0), glm::vec3(xl, yt, 0)};
+  q.uv = {glm::vec2(lo, hi), glm::vec2(hi, hi), glm::vec2(hi, lo), glm::vec2(lo, lo)};
+  q.material = std::move(material);
+  return q;
+}
+
+// Writes scene.gltf (+ scene.bin) into dir: the quads, a camera at (0, 0, distance) looking
+// down -z with the given yfov and aspect, a constant environment and, in `extensions`, more
+// root extensions (KHR_lights_punctual's lights: a node for each, pointing down -z).
+fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const json& images, const json& textures,
+                     const json& samplers, float distance, float yfov, float aspect, const json& environment,
+                     const json& extensions = json::object()) {
+  std::vector<unsigned char> bin;
+  auto put = [&](const void* p, size_t n) {
+    const size_t at = bin.size();
+    bin.resize(at + n);
+    std::memcpy(bin.data() + at, p, n);
+    while (bin.size() % 4) bin.push_back(0);
+    return at;
+  };
+  json doc;
+  doc["asset"] = {{"version", "2.0"}};
+  doc["extensionsUsed"] = json::array({"KHR_texture_transform", "STOKES_environment"});
+  json accessors = json::array(), views = json::array(), meshes = json::array(), nodes = json::array(),
+       materials = json::array(), roots = json::array();
+  auto add_view = [&](const void* p, size_t n, int count, const char* type, int component) {
+    views.push_back({{"buffer", 0}, {"byteOffset", put(p, n)}, {"byteLength", n}});
+    json a = {{"bufferView", views.size() - 1}, {"componentType", component}, {"count", count}, {"type", type}};
+    accessors.push_back(a);
+    return int(accessors.size() - 1);
+  };
+  for (const Quad& q : quads) {
+    float pos[12], nrm[12], uv[8], uv1[8];
+    for (int k = 0; k < 4; ++k) {
+      for (int c = 0; c < 3; ++c) pos[k * 3 + c] = q.p[size_t(k)][c];
+      nrm[k * 3] = 0, nrm[k * 3 + 1] = 0, nrm[k * 3 + 2] = 1;
+      uv[k * 2] = q.uv[size_t(k)].x, uv[k * 2 + 1] = q.uv[size_t(k)].y;
+      if (!q.uv1.empty()) uv1[k * 2] = q.uv1[size_t(k)].x, uv1[k * 2 + 1] = q.uv1[size_t(k)].y;
+    }
+    const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
+    json attrs;
+    attrs["POSITION"] = add_view(pos, sizeof pos, 4, "VEC3", 5126);
+    float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+    for (int k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], pos[k * 3 + c]), hi[c] = std::max(hi[c], pos[k * 3 + c]);
+    accessors.back()["min"] = {lo[0], lo[1], lo[2]};
+    accessors.back()["max"] = {hi[0], hi[1], hi[2]};
+    attrs["NORMAL"] = add_view(nrm, sizeof nrm, 4, "VEC3", 5126);
+    attrs["TEXCOORD_0"] = add_view(uv, sizeof uv, 4, "VEC2", 5126);
+    if (!q.uv1.empty()) attrs["TEXCOORD_1"] = add_view(uv1, sizeof uv1, 4, "VEC2", 5126);
+    const int ind = add_view(idx, sizeof idx, 6, "SCALAR", 5123);
+    materials.push_back(q.material);
+    meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
+    nodes.push_back({{"mesh", meshes.size() - 1}});
+    roots.push_back(nodes.size() - 1);
+  }
+  doc["cameras"] = json::array({{{"type", "perspective"}, {"perspective", {{"yfov", yfov}, {"aspectRatio", aspect}, {"znear", 0.01}}}}});
+  nodes.push_back({{"camera", 0}, {"translation", {0, 0, distance}}});
+  roots.push_back(nodes.size() - 1);
+  doc["nodes"] = nodes;
+  doc["scenes"] = json::array({{{"nodes", roots}}});
+  doc["scene"] = 0;
+  doc["meshes"] = meshes;
+  doc["materials"] = materials;
+  doc["accessors"] = accessors;
+  doc["bufferViews"] = views;
+  doc["buffers"] = json::array({{{"uri", "scene.bin"}, {"byteLength", bin.size()}}});
+  doc["images"] = images;
+  doc["textures"] = textures;
+  doc["samplers"] = samplers;
+  doc["extensions"] = {{"STOKES_environment", environment}};
+  for (const auto& [k, v] : extensions.items()) doc["extensions"][k] = v;
+  if (extensions.contains("KHR_lights_punctual")) {
+    doc["extensionsUsed"].push_back("KHR_lights_punctual");
+    for (size_t i = 0; i < extensions["KHR_lights_punctual"]["lights"].size(); ++i) {
+      doc["nodes"].push_back({{"translation", {0, 0, 10}}, {"extensions", {{"KHR_lights_punctual", {{"light", i}}}}}});
+      doc["scenes"][0]["nodes"].push_back(doc["nodes"].size() - 1);
+    }
+  }
+  std::ofstream(dir / "scene.bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
+  std::ofstream(dir / "scene.gltf") << doc.dump(1);
+  return dir / "scene.gltf";
+}
+
+// An 8-bit RGB PNG.
+void write_png(const fs::path& path, int w, int h, const std::vector<unsigned char>& rgb) {
+  ASSERT_NE(stbi_write_png(path.c_str(), w, h, 3, rgb.data(), w * 3), 0);
+}
+
+json diffuse_textured(int texture, const json& extra = json::object()) {
+  json info = {{"index", texture}};
+  info.update(extra);
+  return {{"pbrMetallicRoughness", {{"baseColorTexture", info}, {"metallicFactor", 0.0}}}};
+}
+
+// The ray through a point (px, py) of the image (pixels, from the top-left) of the scene
+// camera at (0, 0, d) looking down -z (generate.h: yfov vertical, +x right, +y up), where
+// it meets z = 0.
+glm::vec2 plane_point(double px, double py, int w, int h, float d, float yfov) {
+  const double t = std::tan(0.5 * yfov);
+  const double sx = 2.0 * px / w - 1.0, sy = 1.0 - 2.0 * py / h;
+  return glm::vec2(float(d * sx * t * w / h), float(d * sy * t));
+}
+
+RenderSettings settings(int w, int h) {
+  RenderSettings rs;
+  rs.width = w;
+  rs.height = h;
+  rs.max_depth = 4;
+  rs.seed = 7;
+  return rs;
+}
+
+// ---- the texture furnace --------------------------------------------------------------------
+
+// A 4 × 4 texture of colours (greys, black, white, saturated and pastel colours) on a plane
+// that fills the middle of the view, under a uniform D65 environment: every cell's
+// luminance Y, relative to the environment's (seen past the plane), is the cell's
+// linear-sRGB luminance, within 3 standard errors; and its colour (XYZ -> linear sRGB) is the
+// texel's within 1e-2 (+ 3 standard errors).
+TEST(TextureFurnace, EveryCheckerCellReflectsItsLinearSrgbColour) {
+  const fs::path dir = temp_dir() / "furnace";
+  fs::create_directories(dir);
+  const unsigned char cells[16][3] = {{0, 0, 0},       {255, 255, 255}, {128, 128, 128}, {200, 30, 30},
+                                      {30, 200, 30},   {30, 30, 200},   {250, 220, 60},  {90, 200, 230},
+                                      {180, 90, 200},  {64, 64, 64},    {230, 160, 120}, {20, 90, 40},
+                                      {240, 240, 200}, {120, 60, 20},   {10, 40, 120},   {255, 0, 128}};
+  std::vector<unsigned char> img;
+  for (auto& c : cells) img.insert(img.end(), c, c + 3);
+  write_png(dir / "checker.png", 4, 4, img);
+  const float d = 3.0f, yfov = 2.0f * std::atan(1.25f / 3.0f);
+  const int W = 48, H = 48;
+  const fs::path file = write_scene(
+      dir, {plane_quad(-1, 1, -1, 1, 0, 1, diffuse_textured(0))}, json::array({{{"uri", "checker.png"}}}),
+      json::array({{{"source", 0}, {"sampler", 0}}}), json::array({{{"magFilter", 9728}, {"minFilter", 9728}}}), d,
+      yfov, 1.0f, {{"spectrum", "D65"}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  const SceneTables tables = build_scene_tables(scene);
+  for (const std::string& w : tables.warnings) EXPECT_EQ(w.find("texture"), std::string::npos) << w;
+  const PassStats st = render_passes(scene, settings(W, H), 24);
+
+  std::vector<std::vector<double>> cell_y(16), cell_x(16), cell_z(16);
+  std::vector<double> sky_y, sky_x, sky_z;
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const int p = py * W + px;
+      // the pixel's footprint on the plane (its corners)
+      const glm::vec2 a = plane_point(px, py, W, H, d, yfov), b = plane_point(px + 1, py + 1, W, H, d, yfov);
+      const float lo_x = std::min(a.x, b.x), hi_x = std::max(a.x, b.x), lo_y = std::min(a.y, b.y), hi_y = std::max(a.y, b.y);
+      if (lo_x > 1.01f || hi_x < -1.01f || lo_y > 1.01f || hi_y < -1.01f) {
+        sky_x.push_back(st.xyz_mean[p * 3]), sky_y.push_back(st.xyz_mean[p * 3 + 1]), sky_z.push_back(st.xyz_mean[p * 3 + 2]);
+        continue;
+      }
+      // texel (x from the left, y from the top): u = (x + 1) / 2, v = (1 - y) / 2
+      const int cx0 = int(std::floor((lo_x + 1) * 2)), cx1 = int(std::floor((hi_x + 1) * 2));
+      const int cy0 = int(std::floor((1 - hi_y) * 2)), cy1 = int(std::floor((1 - lo_y) * 2));
+      if (cx0 != cx1 || cy0 != cy1 || cx0 < 0 || cx0 > 3 || cy0 < 0 || cy0 > 3) continue;
+      const int c = cy0 * 4 + cx0;
+      cell_x[size_t(c)].push_back(st.xyz_mean[p * 3]);
+      cell_y[size_t(c)].push_back(st.xyz_mean[p * 3 + 1]);
+      cell_z[size_t(c)].push_back(st.xyz_mean[p * 3 + 2]);
+    }
+  const RegionEstimate ex = region_estimate(sky_x), ey = region_estimate(sky_y), ez = region_estimate(sky_z);
+  ASSERT_GT(ey.n, 50u);
+  for (int c = 0; c < 16; ++c) {
+    ASSERT_GT(cell_y[size_t(c)].size(), 20u) << "cell " << c;
+    Vec3d lin;
+    for (int k = 0; k < 3; ++k) lin[size_t(k)] = srgb_to_linear(cells[c][k] / 255.0);
+    const double lum = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2];
+    const RegionEstimate y = region_estimate(cell_y[size_t(c)]);
+    const double se = std::sqrt(y.se * y.se + lum * lum * ey.se * ey.se);
+    EXPECT_NEAR(y.mean, lum * ey.mean, 3 * se) << "cell " << c << " se " << se;
+    // the colour: XYZ relative to the white environment's -> linear sRGB
+    const RegionEstimate x = region_estimate(cell_x[size_t(c)]), z = region_estimate(cell_z[size_t(c)]);
+    const Vec3d white = linear_srgb_to_xyz({1, 1, 1});
+    const Vec3d rgb = xyz_to_linear_srgb({x.mean / ex.mean * white[0], y.mean / ey.mean * white[1], z.mean / ez.mean * white[2]});
+    const double rel_se = 3 * (y.se / std::max(y.mean, 1e-9) + ey.se / ey.mean) + 1e-3;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(rgb[size_t(k)], lin[size_t(k)], 1e-2 + rel_se) << "cell " << c << " component " << k;
+  }
+}
+
+// The uplift of many colours (a photograph's texels: fit_sigmoid_polynomials' grid) keeps
+// every colour within 1e-2 per linear-sRGB component, and the spectra stay in [0, 1].
+TEST(TextureUplift, ManyColoursKeepTheirRgbWithin1e2) {
+  std::mt19937 g(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3d> colours;
+  for (int i = 0; i < 400; ++i) colours.push_back({u(g), u(g), u(g)});
+  colours.push_back({1, 0, 0});
+  colours.push_back({0.001, 0.5, 0.002});
+  const std::vector<SigmoidPolynomial> p = fit_sigmoid_polynomials(colours);
+  const Spectrum d65 = named_spectrum("D65");
+  double worst = 0;
+  for (size_t i = 0; i < colours.size(); ++i) {
+    const Spectrum s = Spectrum::sampled(360, 830, 1, p[i]);
+    for (double l = 360; l <= 830; l += 5) {
+      ASSERT_GE(s(l), 0.0);
+      ASSERT_LE(s(l), 1.0);
+    }
+    const Vec3d exact = xyz_to_linear_srgb(reflectance_to_xyz(rgb_reflectance_spectrum(colours[i]), d65));
+    const Vec3d rgb = xyz_to_linear_srgb(reflectance_to_xyz(s, d65));
+    for (int k = 0; k < 3; ++k) worst = std::max(worst, std::fabs(rgb[size_t(k)] - exact[size_t(k)]));
+  }
+  EXPECT_LT(worst, 1e-2);
+}
+
+// ---- samplers and KHR_texture_transform -----------------------------------------------------
+
+// The texel a hand-computed lookup reads (NEAREST) at (u, v) of a 4 × 4 texture.
+int wrap_texel(double u, int mode) {  // mode: 0 repeat, 1 clamp, 2 mirror
+  const int i = int(std::floor(u * 4));
+  if (mode == 1) return std::clamp(i, 0, 3);
+  if (mode == 2) {
+    const int m = ((i % 8) + 8) % 8;
+    return m < 4 ? m : 7 - m;
+  }
+  return ((i % 4) + 4) % 4;
+}
+
+// Four planes side by side with a 4 × 4 texture of 16 greys under a unit environment (the
+// rendered Y of a pixel is its texel's grey): texture coordinates from -0.25 to 1.25 read
+// with REPEAT, CLAMP_TO_EDGE and MIRRORED_REPEAT, and a fourth with KHR_texture_transform
+// (offset, rotation, scale) whose texCoord override selects TEXCOORD_1. Every pixel whose
+// footprint lies in one texel, by the lookups computed here, averaged per texel and plane,
+// has that texel's grey, within 3 standard errors.
+TEST(TextureSampler, WrapModesAndTextureTransformReadTheHandComputedTexels) {
+  const fs::path dir = temp_dir() / "sampler";
+  fs::create_directories(dir);
+  std::vector<unsigned char> img;
+  std::vector<double> grey(16);
+  for (int i = 0; i < 16; ++i) {
+    const unsigned char v = (unsigned char)(8 + i * 16);
+    grey[size_t(i)] = srgb_to_linear(v / 255.0);
+    img.insert(img.end(), {v, v, v});
+  }
+  write_png(dir / "greys.png", 4, 4, img);
+  const double rot = 0.4, sx = 1.3, sy = 0.8, ox = 0.15, oy = -0.2;
+  const json transform = {{"KHR_texture_transform", {{"offset", {ox, oy}}, {"rotation", rot}, {"scale", {sx, sy}}, {"texCoord", 1}}}};
+  std::vector<Quad> quads;
+  const float half = 0.9f;
+  const float centres[4] = {-3, -1, 1, 3};
+  for (int q = 0; q < 4; ++q)
+    quads.push_back(plane_quad(centres[q] - half, centres[q] + half, -half, half, -0.25f, 1.25f,
+                               diffuse_textured(q == 3 ? 0 : q, q == 3 ? json{{"extensions", transform}} : json::object())));
+  // TEXCOORD_1 of the fourth: the mirror image of TEXCOORD_0 in u
+  quads[3].uv1 = {glm::vec2(1.25f, 1.25f), glm::vec2(-0.25f, 1.25f), glm::vec2(-0.25f, -0.25f), glm::vec2(1.25f, -0.25f)};
+  const json samplers = json::array({{{"magFilter", 9728}, {"wrapS", 10497}, {"wrapT", 10497}},
+                                     {{"magFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33071}},
+                                     {{"magFilter", 9728}, {"wrapS", 33648}, {"wrapT", 33648}}});
+  const json textures = json::array({{{"source", 0}, {"sampler", 0}}, {{"source", 0}, {"sampler", 1}}, {{"source", 0}, {"sampler", 2}}});
+  const float d = 4.0f, yfov = 2.0f * std::atan(1.0f / 4.0f);
+  const int W = 192, H = 48;
+  const fs::path file = write_scene(dir, quads, json::array({{{"uri", "greys.png"}}}), textures, samplers, d, yfov, 4.0f,
+                                    {{"spectrum", 1.0}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  const PassStats st = render_passes(scene, settings(W, H), 12);
+
+  // (u, v) of a plane point of quad q: TEXCOORD_0 from -0.25 (left/top) to 1.25
+  auto uv_of = [&](int q, glm::vec2 p) {
+    const double u = -0.25 + 1.5 * (p.x - (centres[q] - half)) / (2 * half);
+    const double v = -0.25 + 1.5 * (half - p.y) / (2 * half);
+    if (q < 3) return std::array<double, 2>{u, v};
+    const double u1 = 1.0 - u, v1 = v;  // TEXCOORD_1
+    const double c = std::cos(rot), s = std::sin(rot);
+    return std::array<double, 2>{c * sx * u1 + s * sy * v1 + ox, -s * sx * u1 + c * sy * v1 + oy};
+  };
+  std::map<std::pair<int, int>, std::vector<double>> groups;  // (quad, texel) -> Y of its pixels
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      int texel = -1, quad = -1, first_period = 0;
+      bool one = true;
+      for (int k = 0; k < 4 && one; ++k) {  // the footprint's corners (a lookup is affine in between)
+        const glm::vec2 p = plane_point(px + (k & 1), py + (k >> 1), W, H, d, yfov);
+        int q = -1;
+        for (int i = 0; i < 4; ++i)
+          if (std::fabs(p.x - centres[i]) < half && std::fabs(p.y) < half) q = i;
+        if (q < 0) {
+          one = false;
+          break;
+        }
+        const auto uv = uv_of(q, p);
+        const int mode = q == 3 ? 0 : q;
+        // the same texel and the same wrap period at every corner
+        const int t = wrap_texel(uv[1], mode) * 4 + wrap_texel(uv[0], mode);
+        const int period = int(std::floor(uv[0] * 4)) * 1000 + int(std::floor(uv[1] * 4));
+        if (k == 0) texel = t, quad = q, first_period = period;
+        else if (t != texel || q != quad || (mode != 1 && period != first_period)) one = false;
+      }
+      if (one) groups[{quad, texel}].push_back(st.xyz_mean[(py * W + px) * 3 + 1]);
+    }
+  std::vector<int> texels_seen(4, 0);
+  for (const auto& [key, ys] : groups) {
+    if (ys.size() < 3) continue;
+    ++texels_seen[size_t(key.first)];
+    const RegionEstimate r = region_estimate(ys);
+    EXPECT_NEAR(r.mean, grey[size_t(key.second)], 3 * r.se + 1e-6)
+        << "plane " << key.first << " texel " << key.second << " (" << ys.size() << " pixels, se " << r.se << ")";
+  }
+  for (int q = 0; q < 4; ++q) EXPECT_GE(texels_seen[size_t(q)], q == 1 ? 9 : 12) << "plane " << q;
+}
+
+// ---- alpha MASK ---------------------------------------------------------------------------
+
+// A plane at z = 0.5 over a grey floor, lit straight down by a directional light and seen
+// from above (direct light only): its base colour texture (NEAREST) is transparent in its
+// left half (alpha 0, below alphaCutoff 0.5) and opaque in its right half. Through the cut
+// half the camera sees the floor, lit as the floor beside the plane is (the shadow ray
+// passes the cut-out too); the opaque half shows the plane's own grey, its shadow hiding the
+// floor below.
+TEST(TextureAlpha, MaskCutsOutGeometryForCameraAndShadowRays) {
+  const fs::path dir = temp_dir() / "alpha";
+  fs::create_directories(dir);
+  const unsigned char g8 = 100;
+  const std::vector<unsigned char> rgba = {g8, g8, g8, 0, g8, g8, g8, 255};
+  ASSERT_NE(stbi_write_png((dir / "mask.png").c_str(), 2, 1, 4, rgba.data(), 8), 0);
+  json occluder = diffuse_textured(0);
+  occluder["alphaMode"] = "MASK";
+  occluder["alphaCutoff"] = 0.5;
+  occluder["doubleSided"] = true;
+  Quad plane = plane_quad(-1, 1, -1, 1, 0, 1, occluder);
+  for (auto& p : plane.p) p.z = 0.5f;
+  const std::vector<Quad> quads = {
+      plane_quad(-2.5f, 2.5f, -2.5f, 2.5f, 0, 1, {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}}}}),
+      plane};
+  const float d = 4.0f, yfov = 2.0f * std::atan(2.5f / 4.0f);
+  const int W = 40, H = 40;
+  json extra = {{"KHR_lights_punctual", {{"lights", json::array({{{"type", "directional"}, {"intensity", 1000.0}}})}}}};
+  const fs::path file = write_scene(dir, quads, json::array({{{"uri", "mask.png"}}}),
+                                    json::array({{{"source", 0}, {"sampler", 0}}}),
+                                    json::array({{{"magFilter", 9728}, {"minFilter", 9728}}}), d, yfov, 1.0f,
+                                    {{"spectrum", 1.0}, {"radiance", 0.0}}, extra);
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  RenderSettings rs = settings(W, H);
+  rs.max_depth = 1;  // direct light only
+  const PassStats st = render_passes(scene, rs, 16);
+  std::vector<double> ref, hole, opaque;
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const glm::vec2 a = plane_point(px, py, W, H, d, yfov), b = plane_point(px + 1, py + 1, W, H, d, yfov);
+      // where the pixel's rays cross z = 0.5 (the plane) and z = 0 (the floor)
+      const glm::vec2 lo = glm::min(a, b) * (3.5f / 4.0f), hi = glm::max(a, b) * (3.5f / 4.0f);
+      const double y = st.xyz_mean[(py * W + px) * 3 + 1];
+      if (std::min(a.x, b.x) > 1.3f && std::max(a.x, b.x) < 2.2f && std::fabs(a.y) < 0.8f && std::fabs(b.y) < 0.8f)
+        ref.push_back(y);
+      else if (lo.x > -0.8f && hi.x < -0.2f && lo.y > -0.7f && hi.y < 0.7f)
+        hole.push_back(y);
+      else if (lo.x > 0.2f && hi.x < 0.8f && lo.y > -0.7f && hi.y < 0.7f)
+        opaque.push_back(y);
+    }
+  const RegionEstimate r = region_estimate(ref), h = region_estimate(hole), o = region_estimate(opaque);
+  ASSERT_GT(r.n, 20u);
+  ASSERT_GT(h.n, 20u);
+  ASSERT_GT(o.n, 20u);
+  ASSERT_GT(r.mean, 0.0);
+  EXPECT_NEAR(h.mean, r.mean, 3 * std::sqrt(h.se * h.se + r.se * r.se)) << "through the cut-out";
+  const double k = srgb_to_linear(g8 / 255.0) / 0.8;  // the plane's grey against the floor's
+  EXPECT_NEAR(o.mean, k * r.mean, 3 * std::sqrt(o.se * o.se + k * k * r.se * r.se)) << "the opaque half";
+}
+
+}  // namespace
+}  // namespace stokes
