@@ -24,7 +24,8 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   SpectralFilter beta = filter_load(path_beta, path); /* the throughput */
   /* per-lane material parameters: pa/pb = reflectance | (n, k) | eta */
   const int dispersive = material_lanes(family, &sp.m, spectra, sp.lambda, v.entering, pa, pb);
-  if (family == MATERIAL_DIFFUSE) texture_reflectance(&sp.m, sp.tri, hit[path], sp.lambda, pa, TEXTURE_ARGS);
+  if (family == MATERIAL_DIFFUSE) texture_reflectance(&sp.m, sp.tri, hit[path], sp.depth, dot(sp.wo_w, sp.v.ng), sp.lambda, pa,
+                                                     TEXTURE_ARGS, TEXTURE_LOD_ARGS);
   const int single_lane = single_lane_of(sp.flags, beta.v);
   if (single_lane == -2) return 0; /* a dispersed path with nothing left */
   const float alpha = sp.m.roughness;

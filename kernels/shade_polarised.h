@@ -73,7 +73,8 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   rows_load(path, pool, flags, path_beta, path_row, path_frame, wo_w, row, &frame);
 
   const int dispersive = material_lanes(family, &m, spectra, sp.lambda, v.entering, pa, pb);
-  if (family == MATERIAL_DIFFUSE) texture_reflectance(&m, sp.tri, hit[path], sp.lambda, pa, TEXTURE_ARGS);
+  if (family == MATERIAL_DIFFUSE) texture_reflectance(&m, sp.tri, hit[path], sp.depth, dot(wo_w, v.ng), sp.lambda, pa,
+                                                     TEXTURE_ARGS, TEXTURE_LOD_ARGS);
   float alive[STOKES_NWL];
   for (int k = 0; k < STOKES_NWL; ++k) alive[k] = row[0][k].x;
   const int single_lane = single_lane_of(flags, alive);

@@ -42,21 +42,61 @@ inline float texture_reduce(float u, uint mode) {
 
 /* The arguments of texture_reflectance and alpha_cut that a wavefront kernel passes on. */
 #define TEXTURE_ARGS texcoords, texcoords1, textures, texels
+/* ... and those texture_reflectance needs for the footprint of its mip level. */
+#define TEXTURE_LOD_ARGS positions, cam_up, height
+
+/* Mip levels: a texture's block holds level 0 (width × height), then each level box-filtered
+ * from the one before at half the size (rounded down, at least 1) down to 1 × 1
+ * (host/render/texture_tables.cpp); DeviceTexture.flags holds their count less one in its
+ * bits 8–12. */
+#define TEXTURE_LEVELS(flags) ((int)(((flags) >> 8) & 31u) + 1)
+/* The footprint's spread angle that each bounce adds to the camera's pixel (radians): a
+ * bounce off a diffuse surface spreads the ray cone widely; this keeps texture detail at
+ * bounce hits at the scale a lobe of that width averages anyway, and their texel reads in
+ * the small levels. (A choice, not a derived cone: see docs/scene-format.md, Textures.) */
+#define TEXTURE_BOUNCE_SPREAD 0.1f
+
+/* The mip level for a hit at distance dist (the ray's t: camera and bounce directions are
+ * unit vectors) on triangle `tri`, seen at cosine cosv to its normal, after `depth` bounces:
+ * half the log2 of the texels its footprint covers, the footprint a cone of the camera's
+ * pixel angle (plus TEXTURE_BOUNCE_SPREAD per bounce) on the triangle, the texels per area
+ * from the triangle's texture-coordinate and world areas. */
+inline float texture_lod(const DeviceTexture* t, uint4 tri, float dist, float cosv, uint depth,
+                         global const float2* tc, global const float4* positions, float4 cam_up, uint height) {
+  const float3 p0 = positions[tri.x].xyz;
+  const float world = length(cross(positions[tri.y].xyz - p0, positions[tri.z].xyz - p0));
+  const float2 a = tc[tri.y] - tc[tri.x], b = tc[tri.z] - tc[tri.x];
+  const float det = t->transform[0] * t->transform[4] - t->transform[1] * t->transform[3];
+  const float texels = fabs(a.x * b.y - a.y * b.x) * fabs(det) * (float)t->width * (float)t->height;
+  const float spread = 2.0f * length(cam_up.xyz) / (float)height + (float)depth * TEXTURE_BOUNCE_SPREAD;
+  const float w = dist * spread;
+  const float n = w * w / fmax(fabs(cosv), 1e-3f) * texels / fmax(world, 1e-30f);
+  const float lod = 0.5f * log2(fmax(n, 1.0f));
+  return isfinite(lod) ? lod : 0.0f;
+}
 
 /* The texels that texture t reads at the hit (b1, b2) of triangle `tri` (glTF texture
  * coordinates -> KHR_texture_transform -> wrap -> filter): their indices in the texel table
  * and weights; NEAREST reads one (weights 1, 0, 0, 0, the same texel four times). */
-inline void texture_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, global const float2* texcoords,
-                         global const float2* texcoords1, int* idx, float* w) {
+inline void texture_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, float lod,
+                         global const float2* texcoords, global const float2* texcoords1, int* idx, float* w) {
   global const float2* tc = t->texcoord == 1 ? texcoords1 : texcoords;
   const float2 uv0 = (1.0f - b1 - b2) * tc[tri.x] + b1 * tc[tri.y] + b2 * tc[tri.z];
   const float u = texture_reduce(t->transform[0] * uv0.x + t->transform[1] * uv0.y + t->transform[2], t->wrap_s);
   const float v = texture_reduce(t->transform[3] * uv0.x + t->transform[4] * uv0.y + t->transform[5], t->wrap_t);
-  const float fw = (float)t->width, fh = (float)t->height;
+  /* the level nearest to lod, and where it lies in the block */
+  const int level = clamp((int)(lod + 0.5f), 0, TEXTURE_LEVELS(t->flags) - 1);
+  int offset = t->offset, width = t->width, height = t->height;
+  for (int l = 0; l < level; ++l) {
+    offset += width * height;
+    width = max(1, width / 2);
+    height = max(1, height / 2);
+  }
+  const float fw = (float)width, fh = (float)height;
   if (t->flags & TEXTURE_FLAG_NEAREST) {
-    const int x = texture_wrap((int)floor(u * fw), t->width, t->wrap_s);
-    const int y = texture_wrap((int)floor(v * fh), t->height, t->wrap_t);
-    idx[0] = idx[1] = idx[2] = idx[3] = t->offset + y * t->width + x;
+    const int x = texture_wrap((int)floor(u * fw), width, t->wrap_s);
+    const int y = texture_wrap((int)floor(v * fh), height, t->wrap_t);
+    idx[0] = idx[1] = idx[2] = idx[3] = offset + y * width + x;
     w[0] = 1.0f;
     w[1] = w[2] = w[3] = 0.0f;
     return;
@@ -64,12 +104,12 @@ inline void texture_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, 
   const float fx = u * fw - 0.5f, fy = v * fh - 0.5f;
   const float x0f = floor(fx), y0f = floor(fy);
   const float ax = fx - x0f, ay = fy - y0f;
-  const int xa = texture_wrap((int)x0f, t->width, t->wrap_s), xb = texture_wrap((int)x0f + 1, t->width, t->wrap_s);
-  const int ya = texture_wrap((int)y0f, t->height, t->wrap_t), yb = texture_wrap((int)y0f + 1, t->height, t->wrap_t);
-  idx[0] = t->offset + ya * t->width + xa;
-  idx[1] = t->offset + ya * t->width + xb;
-  idx[2] = t->offset + yb * t->width + xa;
-  idx[3] = t->offset + yb * t->width + xb;
+  const int xa = texture_wrap((int)x0f, width, t->wrap_s), xb = texture_wrap((int)x0f + 1, width, t->wrap_s);
+  const int ya = texture_wrap((int)y0f, height, t->wrap_t), yb = texture_wrap((int)y0f + 1, height, t->wrap_t);
+  idx[0] = offset + ya * width + xa;
+  idx[1] = offset + ya * width + xb;
+  idx[2] = offset + yb * width + xa;
+  idx[3] = offset + yb * width + xb;
   w[0] = (1.0f - ax) * (1.0f - ay);
   w[1] = ax * (1.0f - ay);
   w[2] = (1.0f - ax) * ay;
@@ -79,14 +119,20 @@ inline void texture_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, 
 /* A textured diffuse material's reflectance per lane at the hit (t, b1, b2, prim) of
  * triangle `tri`, into pa (which holds the untextured one from material_lanes); nothing for
  * an untextured material. */
-inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, const float* lambda, float* pa,
-                                global const float2* texcoords, global const float2* texcoords1,
-                                global const DeviceTexture* textures, global const float4* texels) {
+inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, uint depth, float cosv,
+                                const float* lambda, float* pa, global const float2* texcoords,
+                                global const float2* texcoords1, global const DeviceTexture* textures,
+                                global const float4* texels, global const float4* positions, float4 cam_up,
+                                uint height) {
   if (m->base_texture < 0) return;
   const DeviceTexture t = textures[m->base_texture];
+  const float lod = TEXTURE_LEVELS(t.flags) > 1
+                        ? texture_lod(&t, tri, hit.x, cosv, depth, t.texcoord == 1 ? texcoords1 : texcoords,
+                                      positions, cam_up, height)
+                        : 0.0f;
   int idx[4];
   float w[4];
-  texture_taps(&t, tri, hit.y, hit.z, texcoords, texcoords1, idx, w);
+  texture_taps(&t, tri, hit.y, hit.z, lod, texcoords, texcoords1, idx, w);
   const floatN l = vloadN(0, lambda);
   /* each texel's spectrum with its weight in the scale slot (a reflectance's scale is 1) */
   float4 c = texels[idx[0]];
@@ -118,7 +164,7 @@ inline int alpha_cut(int prim, float b1, float b2, global const uint4* triangles
     const DeviceTexture t = textures[m->base_texture];
     int idx[4];
     float w[4];
-    texture_taps(&t, tri, b1, b2, texcoords, texcoords1, idx, w);
+    texture_taps(&t, tri, b1, b2, 0.0f, texcoords, texcoords1, idx, w); /* level 0 */
     alpha = w[0] * texels[idx[0]].w + w[1] * texels[idx[1]].w + w[2] * texels[idx[2]].w + w[3] * texels[idx[3]].w;
   }
   return alpha < m->alpha_cutoff;

@@ -352,10 +352,10 @@ TEST(CliBasics, InfoDescribesAGoodScene) {
 TEST(CliBasics, InfoListsTexturesNamingTheMaterial) {
   const Result r = stokes_run("info " + quote(fs::path(STOKES_TEST_DATA_DIR) / "scene" / "primitives.glb"));
   ASSERT_EQ(r.status, 0) << r.all();
-  EXPECT_TRUE(contains(r.out, "texture 0 'checker': 2 x 2, PNG, 8-bit; base colour of 'textured', 64 B on the device "
+  EXPECT_TRUE(contains(r.out, "texture 0 'checker': 2 x 2, PNG, 8-bit; base colour of 'textured', 80 B on the device "
                               "per material factor"))
       << r.all();
-  EXPECT_TRUE(contains(r.out, "texel table: 4 texels in 1 records, 128 B on the device")) << r.all();
+  EXPECT_TRUE(contains(r.out, "texel table: 5 texels in 1 records, 144 B on the device")) << r.all();
   EXPECT_FALSE(contains(r.err, "texture")) << r.all();
 }
 

@@ -412,5 +412,48 @@ TEST(TextureAlpha, MaskCutsOutGeometryForCameraAndShadowRays) {
   EXPECT_NEAR(o.mean, k * r.mean, 3 * std::sqrt(o.se * o.se + k * k * r.se * r.se)) << "the opaque half";
 }
 
+// ---- minification -----------------------------------------------------------------------------
+
+// A checker of 1-texel black and white cells (256 × 256, linear 0 and 1) seen from so far
+// that a pixel covers about 8 × 8 texels, under a unit environment, at 4 samples per pixel:
+// with the mip level of the pixel's footprint every pixel reads the checker's mean, 0.5, so
+// the image is as flat as that of an untextured plane of reflectance 0.5 rendered alike (the
+// renderer's own noise: no moiré, no black-or-white texels per sample), and its mean is the
+// checker's mean within 3 standard errors.
+TEST(TextureMinification, AFineCheckerFarAwayIsItsMeanInEveryPixel) {
+  const fs::path dir = temp_dir() / "minification";
+  fs::create_directories(dir);
+  const int n = 256;
+  std::vector<unsigned char> img;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const unsigned char v = (x + y) % 2 ? 255 : 0;
+      img.insert(img.end(), {v, v, v});
+    }
+  write_png(dir / "fine.png", n, n, img);
+  const float d = 3.0f, yfov = 2.0f * std::atan(1.0f / 3.0f);  // [-1, 1]^2 of the plane fills the view
+  const int W = 32, H = 32;                                     // 8 texels per pixel
+  auto render = [&](const json& material) {
+    const fs::path file = write_scene(dir, {plane_quad(-1.2f, 1.2f, -1.2f, 1.2f, -0.1f, 1.1f, material)},
+                                      json::array({{{"uri", "fine.png"}}}), json::array({{{"source", 0}, {"sampler", 0}}}),
+                                      json::array({{{"magFilter", 9729}, {"minFilter", 9987}}}), d, yfov, 1.0f,
+                                      {{"spectrum", 1.0}, {"radiance", 1.0}});
+    const PassStats st = render_passes(load_gltf(file), settings(W, H), 4);
+    std::vector<double> y;
+    double rms = 0;
+    for (int p = 0; p < W * H; ++p) {
+      y.push_back(st.xyz_mean[p * 3 + 1]);
+      rms += (y.back() - 0.5) * (y.back() - 0.5);
+    }
+    return std::make_pair(region_estimate(y), std::sqrt(rms / y.size()));
+  };
+  const auto [checker, checker_rms] = render(diffuse_textured(0));
+  const auto [flat, flat_rms] = render({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}}}});
+  EXPECT_NEAR(checker.mean, 0.5, 3 * checker.se + 1e-6) << "se " << checker.se;
+  EXPECT_NEAR(flat.mean, 0.5, 3 * flat.se + 1e-6) << "se " << flat.se;
+  // level 0 read at each sample: rms 0.095 against the flat plane's 0.030
+  EXPECT_LT(checker_rms, 1.25 * flat_rms) << "flat plane's rms " << flat_rms;
+}
+
 }  // namespace
 }  // namespace stokes

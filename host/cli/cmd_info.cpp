@@ -1,4 +1,5 @@
 // `stokes info SCENE`: load a scene, build its BVH and describe both.
+#include <algorithm>
 #include <cstdio>
 
 #include "bvh/bvh.h"
@@ -30,7 +31,11 @@ void print_textures(const Scene& scene, const TextureTables& t) {
     std::string used;
     for (const TextureTables::Use& u : t.uses)
       if (u.texture == int(i)) used += (used.empty() ? "'" : ", '") + u.material + "'";
-    const double bytes = double(x.width) * x.height * 4 * sizeof(float);
+    double bytes = 0;  // its mip levels, down to 1 x 1, 16 bytes per texel
+    for (int w = x.width, h = x.height;; w = std::max(1, w / 2), h = std::max(1, h / 2)) {
+      bytes += double(w) * h * 4 * sizeof(float);
+      if (w == 1 && h == 1) break;
+    }
     if (used.empty())
       std::printf("  texture %zu '%s': %d x %d, %s; not rendered\n", i, x.name.c_str(), x.width, x.height,
                   x.format.c_str());

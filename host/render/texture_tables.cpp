@@ -18,8 +18,45 @@ std::string name_list(const std::vector<std::string>& names) {
   return s;
 }
 
-Vec3d colour_of(const std::array<float, 3>& rgb, const std::array<double, 4>& factor) {
-  return {double(rgb[0]) * factor[0], double(rgb[1]) * factor[1], double(rgb[2]) * factor[2]};
+// Up to 16 levels (level 0: 8192 x 8192 at most, 2^26 pixels, needs 14)
+constexpr int kMaxLevels = 16;
+// The levels after level 0 in DeviceTexture::flags (kernels/texture.h: TEXTURE_LEVELS)
+constexpr int TEXTURE_LEVELS_SHIFT = 8;
+
+// The uplift of a block of linear RGBA texels (4 floats each) into (c0, c1, c2, alpha):
+// few distinct colours (charts, checkers, flat-coloured atlases) each fitted exactly, once;
+// many (photographs) through the coefficient grid of fit_sigmoid_polynomials.
+void uplift_block(const std::vector<float>& rgba, float* out) {
+  const size_t n = rgba.size() / 4;
+  constexpr size_t kExactColours = 1024;
+  std::map<std::array<float, 3>, SigmoidPolynomial> exact;
+  for (size_t i = 0; i < n && exact.size() <= kExactColours; ++i)
+    exact.emplace(std::array<float, 3>{rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]}, SigmoidPolynomial{});
+  if (exact.size() <= kExactColours) {
+    for (auto& [rgb, p] : exact) p = fit_sigmoid_polynomial({double(rgb[0]), double(rgb[1]), double(rgb[2])});
+    for (size_t i = 0; i < n; ++i) {
+      const SigmoidPolynomial& p = exact.at(std::array<float, 3>{rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]});
+      out[i * 4] = float(p.c0);
+      out[i * 4 + 1] = float(p.c1);
+      out[i * 4 + 2] = float(p.c2);
+      out[i * 4 + 3] = rgba[i * 4 + 3];
+    }
+    return;
+  }
+  constexpr size_t kChunk = 1 << 16;
+  std::vector<Vec3d> rgb;
+  for (size_t b = 0; b < n; b += kChunk) {
+    const size_t e = std::min(n, b + kChunk);
+    rgb.resize(e - b);
+    for (size_t i = b; i < e; ++i) rgb[i - b] = {double(rgba[i * 4]), double(rgba[i * 4 + 1]), double(rgba[i * 4 + 2])};
+    const std::vector<SigmoidPolynomial> p = fit_sigmoid_polynomials(rgb);
+    for (size_t i = b; i < e; ++i) {
+      out[i * 4] = float(p[i - b].c0);
+      out[i * 4 + 1] = float(p[i - b].c1);
+      out[i * 4 + 2] = float(p[i - b].c2);
+      out[i * 4 + 3] = rgba[i * 4 + 3];
+    }
+  }
 }
 
 uint32_t wrap_id(TextureWrap w) {
@@ -38,7 +75,8 @@ TextureTables build_texture_tables(const Scene& scene) {
   TextureTables t;
   t.material_texture.assign(scene.materials.size(), -1);
   // (texture, factor) -> its texel block, shared by the records that differ only in sampling
-  std::map<std::tuple<int, double, double, double>, int> blocks;
+  std::map<std::tuple<int, double, double, double, double>, int> blocks;
+  std::map<int, int> block_levels;  // a block's mip levels (level 0 included)
   std::vector<std::string> not_diffuse, no_texcoord1;
   for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
     const Material& m = scene.materials[mi];
@@ -57,59 +95,50 @@ TextureTables build_texture_tables(const Scene& scene) {
     }
     const TextureSampling& ts = m.base_color_sampling;
     const auto key = std::make_tuple(m.base_color_texture, m.base_color_factor[0], m.base_color_factor[1],
-                                     m.base_color_factor[2]);
-    int offset;
+                                     m.base_color_factor[2], m.base_color_factor[3]);
+    int offset, levels = 1;
     if (auto it = blocks.find(key); it != blocks.end()) {
       offset = it->second;
+      levels = block_levels[offset];
     } else {
       const size_t n = size_t(tex.width) * size_t(tex.height);
-      if (t.texels.size() / 4 + n > size_t(INT_MAX)) {
+      if (t.texels.size() / 4 + n + n / 3 + kMaxLevels > size_t(INT_MAX)) {  // with its mip levels
         t.warnings.push_back("the texel table would exceed 2^31 texels: the base colour texture of material '" +
                              name + "' is not rendered (it uses its baseColorFactor only)");
         continue;
       }
       offset = int(t.texels.size() / 4);
       blocks[key] = offset;
-      t.texels.resize(t.texels.size() + 4 * n);
-      auto colour = [&](size_t i) {
-        Vec3d c;
-        for (int k = 0; k < 3; ++k) c[size_t(k)] = double(tex.rgba[i * 4 + size_t(k)]) * m.base_color_factor[size_t(k)];
-        return c;
-      };
-      // Few distinct colours (charts, checkers, flat-coloured atlases): each fitted exactly,
-      // once. Many (photographs): the coefficient grid of fit_sigmoid_polynomials.
-      constexpr size_t kExactColours = 1024;
-      std::map<std::array<float, 3>, SigmoidPolynomial> exact;
-      for (size_t i = 0; i < n && exact.size() <= kExactColours; ++i)
-        exact.emplace(std::array<float, 3>{tex.rgba[i * 4], tex.rgba[i * 4 + 1], tex.rgba[i * 4 + 2]}, SigmoidPolynomial{});
-      const bool few = exact.size() <= kExactColours;
-      if (few)
-        for (auto& [rgb, p] : exact) p = fit_sigmoid_polynomial(colour_of(rgb, m.base_color_factor));
-      constexpr size_t kChunk = 1 << 16;
-      std::vector<Vec3d> rgb;
-      for (size_t b = 0; b < n && few; b += kChunk)
-        for (size_t i = b; i < std::min(n, b + kChunk); ++i) {
-          const SigmoidPolynomial& p =
-              exact.at(std::array<float, 3>{tex.rgba[i * 4], tex.rgba[i * 4 + 1], tex.rgba[i * 4 + 2]});
-          float* o = &t.texels[(size_t(offset) + i) * 4];
-          o[0] = float(p.c0);
-          o[1] = float(p.c1);
-          o[2] = float(p.c2);
-          o[3] = float(double(tex.rgba[i * 4 + 3]) * m.base_color_factor[3]);
-        }
-      for (size_t b = 0; b < n && !few; b += kChunk) {
-        const size_t e = std::min(n, b + kChunk);
-        rgb.resize(e - b);
-        for (size_t i = b; i < e; ++i) rgb[i - b] = colour(i);
-        const std::vector<SigmoidPolynomial> p = fit_sigmoid_polynomials(rgb);
-        for (size_t i = b; i < e; ++i) {
-          float* o = &t.texels[(size_t(offset) + i) * 4];
-          o[0] = float(p[i - b].c0);
-          o[1] = float(p[i - b].c1);
-          o[2] = float(p[i - b].c2);
-          o[3] = float(double(tex.rgba[i * 4 + 3]) * m.base_color_factor[3]);
-        }
+      // level 0: the texels times the factor (linear RGBA), then the mip levels, each box-
+      // filtered from the one before (2 x 2 texels, the last row or column repeated for an
+      // odd size) down to 1 x 1, all uplifted and stored one after the other
+      std::vector<float> level(tex.rgba.size());
+      for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 4; ++k) level[i * 4 + size_t(k)] = float(double(tex.rgba[i * 4 + size_t(k)]) * m.base_color_factor[size_t(k)]);
+      int w = tex.width, h = tex.height;
+      levels = 0;
+      for (;;) {
+        const size_t at = t.texels.size();
+        t.texels.resize(at + level.size());
+        uplift_block(level, &t.texels[at]);
+        ++levels;
+        if ((w == 1 && h == 1) || levels == kMaxLevels) break;
+        const int nw = std::max(1, w / 2), nh = std::max(1, h / 2);
+        std::vector<float> next(size_t(nw) * size_t(nh) * 4);
+        for (int y = 0; y < nh; ++y)
+          for (int x = 0; x < nw; ++x)
+            for (int k = 0; k < 4; ++k) {
+              float sum = 0.0f;
+              for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx)
+                  sum += level[(size_t(std::min(2 * y + dy, h - 1)) * size_t(w) + size_t(std::min(2 * x + dx, w - 1))) * 4 + size_t(k)];
+              next[(size_t(y) * size_t(nw) + size_t(x)) * 4 + size_t(k)] = 0.25f * sum;
+            }
+        level.swap(next);
+        w = nw;
+        h = nh;
       }
+      block_levels[offset] = levels;
     }
     DeviceTexture d{};
     d.offset = offset;
@@ -122,7 +151,7 @@ TextureTables build_texture_tables(const Scene& scene) {
     }
     d.wrap_s = wrap_id(ts.wrap_s);
     d.wrap_t = wrap_id(ts.wrap_t);
-    d.flags = ts.nearest ? TEXTURE_FLAG_NEAREST : 0u;
+    d.flags = (ts.nearest ? TEXTURE_FLAG_NEAREST : 0u) | (uint32_t(levels - 1) << TEXTURE_LEVELS_SHIFT);
     for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
     t.material_texture[mi] = int(t.records.size());
     t.records.push_back(d);
