@@ -1,0 +1,172 @@
+#include "render/texture_tables.h"
+
+#include <chrono>
+#include <climits>
+#include <map>
+#include <tuple>
+
+#include "spectra/colour.h"
+
+namespace stokes {
+namespace {
+
+// "'a', 'b' and 3 more" for a warning (the names quoted already).
+std::string name_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size() && i < 5; ++i) s += (i ? ", " : "") + names[i];
+  if (names.size() > 5) s += " and " + std::to_string(names.size() - 5) + " more";
+  return s;
+}
+
+// Up to 16 levels (level 0: 8192 x 8192 at most, 2^26 pixels, needs 14)
+constexpr int kMaxLevels = 16;
+// The levels after level 0 in DeviceTexture::flags (kernels/texture.h: TEXTURE_LEVELS)
+constexpr int TEXTURE_LEVELS_SHIFT = 8;
+
+// The uplift of a block of linear RGBA texels (4 floats each) into (c0, c1, c2, alpha):
+// few distinct colours (charts, checkers, flat-coloured atlases) each fitted exactly, once;
+// many (photographs) through the coefficient grid of fit_sigmoid_polynomials.
+void uplift_block(const std::vector<float>& rgba, float* out) {
+  const size_t n = rgba.size() / 4;
+  constexpr size_t kExactColours = 1024;
+  std::map<std::array<float, 3>, SigmoidPolynomial> exact;
+  for (size_t i = 0; i < n && exact.size() <= kExactColours; ++i)
+    exact.emplace(std::array<float, 3>{rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]}, SigmoidPolynomial{});
+  if (exact.size() <= kExactColours) {
+    for (auto& [rgb, p] : exact) p = fit_sigmoid_polynomial({double(rgb[0]), double(rgb[1]), double(rgb[2])});
+    for (size_t i = 0; i < n; ++i) {
+      const SigmoidPolynomial& p = exact.at(std::array<float, 3>{rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]});
+      out[i * 4] = float(p.c0);
+      out[i * 4 + 1] = float(p.c1);
+      out[i * 4 + 2] = float(p.c2);
+      out[i * 4 + 3] = rgba[i * 4 + 3];
+    }
+    return;
+  }
+  constexpr size_t kChunk = 1 << 16;
+  std::vector<Vec3d> rgb;
+  for (size_t b = 0; b < n; b += kChunk) {
+    const size_t e = std::min(n, b + kChunk);
+    rgb.resize(e - b);
+    for (size_t i = b; i < e; ++i) rgb[i - b] = {double(rgba[i * 4]), double(rgba[i * 4 + 1]), double(rgba[i * 4 + 2])};
+    const std::vector<SigmoidPolynomial> p = fit_sigmoid_polynomials(rgb);
+    for (size_t i = b; i < e; ++i) {
+      out[i * 4] = float(p[i - b].c0);
+      out[i * 4 + 1] = float(p[i - b].c1);
+      out[i * 4 + 2] = float(p[i - b].c2);
+      out[i * 4 + 3] = rgba[i * 4 + 3];
+    }
+  }
+}
+
+uint32_t wrap_id(TextureWrap w) {
+  switch (w) {
+    case TextureWrap::kClampToEdge: return TEXTURE_WRAP_CLAMP;
+    case TextureWrap::kMirroredRepeat: return TEXTURE_WRAP_MIRROR;
+    default: return TEXTURE_WRAP_REPEAT;
+  }
+}
+
+}  // namespace
+
+TextureTables build_texture_tables(const Scene& scene) {
+  static_assert(sizeof(DeviceTexture) == 64, "DeviceTexture must match the kernels' layout");
+  const auto t0 = std::chrono::steady_clock::now();
+  TextureTables t;
+  t.material_texture.assign(scene.materials.size(), -1);
+  // (texture, factor) -> its texel block, shared by the records that differ only in sampling
+  std::map<std::tuple<int, double, double, double, double>, int> blocks;
+  std::map<int, int> block_levels;  // a block's mip levels (level 0 included)
+  std::vector<std::string> not_diffuse, no_texcoord1;
+  for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& m = scene.materials[mi];
+    if (m.base_color_texture < 0 || size_t(m.base_color_texture) >= scene.textures.size()) continue;
+    const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
+    if (m.type != MaterialType::kDiffuse) {
+      not_diffuse.push_back("'" + name + "' (" + material_type_name(m.type) + ")");
+      // the colour is not rendered; an alpha mask still reads the texture's alpha
+      if (!m.alpha_mask || m.type == MaterialType::kFluorescent) continue;
+    }
+    const Texture& tex = scene.textures[size_t(m.base_color_texture)];
+    if (tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < size_t(tex.width) * size_t(tex.height) * 4) {
+      t.warnings.push_back("texture '" + tex.name + "' has no texels: the base colour texture of material '" + name +
+                           "' is not rendered (it uses its baseColorFactor only)");
+      continue;
+    }
+    const TextureSampling& ts = m.base_color_sampling;
+    const auto key = std::make_tuple(m.base_color_texture, m.base_color_factor[0], m.base_color_factor[1],
+                                     m.base_color_factor[2], m.base_color_factor[3]);
+    int offset, levels = 1;
+    if (auto it = blocks.find(key); it != blocks.end()) {
+      offset = it->second;
+      levels = block_levels[offset];
+    } else {
+      const size_t n = size_t(tex.width) * size_t(tex.height);
+      if (t.texels.size() / 4 + n + n / 3 + kMaxLevels > size_t(INT_MAX)) {  // with its mip levels
+        t.warnings.push_back("the texel table would exceed 2^31 texels: the base colour texture of material '" +
+                             name + "' is not rendered (it uses its baseColorFactor only)");
+        continue;
+      }
+      offset = int(t.texels.size() / 4);
+      blocks[key] = offset;
+      // level 0: the texels times the factor (linear RGBA), then the mip levels, each box-
+      // filtered from the one before (2 x 2 texels, the last row or column repeated for an
+      // odd size) down to 1 x 1, all uplifted and stored one after the other
+      std::vector<float> level(tex.rgba.size());
+      for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 4; ++k) level[i * 4 + size_t(k)] = float(double(tex.rgba[i * 4 + size_t(k)]) * m.base_color_factor[size_t(k)]);
+      int w = tex.width, h = tex.height;
+      levels = 0;
+      for (;;) {
+        const size_t at = t.texels.size();
+        t.texels.resize(at + level.size());
+        uplift_block(level, &t.texels[at]);
+        ++levels;
+        if ((w == 1 && h == 1) || levels == kMaxLevels) break;
+        const int nw = std::max(1, w / 2), nh = std::max(1, h / 2);
+        std::vector<float> next(size_t(nw) * size_t(nh) * 4);
+        for (int y = 0; y < nh; ++y)
+          for (int x = 0; x < nw; ++x)
+            for (int k = 0; k < 4; ++k) {
+              float sum = 0.0f;
+              for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx)
+                  sum += level[(size_t(std::min(2 * y + dy, h - 1)) * size_t(w) + size_t(std::min(2 * x + dx, w - 1))) * 4 + size_t(k)];
+              next[(size_t(y) * size_t(nw) + size_t(x)) * 4 + size_t(k)] = 0.25f * sum;
+            }
+        level.swap(next);
+        w = nw;
+        h = nh;
+      }
+      block_levels[offset] = levels;
+    }
+    DeviceTexture d{};
+    d.offset = offset;
+    d.width = tex.width;
+    d.height = tex.height;
+    d.texcoord = ts.texcoord;
+    if (ts.texcoord == 1 && scene.texcoords1.size() < scene.positions.size()) {
+      no_texcoord1.push_back("'" + name + "'");
+      d.texcoord = 0;
+    }
+    d.wrap_s = wrap_id(ts.wrap_s);
+    d.wrap_t = wrap_id(ts.wrap_t);
+    d.flags = (ts.nearest ? TEXTURE_FLAG_NEAREST : 0u) | (uint32_t(levels - 1) << TEXTURE_LEVELS_SHIFT);
+    for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+    t.material_texture[mi] = int(t.records.size());
+    t.records.push_back(d);
+    t.uses.push_back({m.base_color_texture, name});
+  }
+  if (!not_diffuse.empty())
+    t.warnings.push_back("base colour textures are rendered on diffuse materials only: material" +
+                         std::string(not_diffuse.size() > 1 ? "s " : " ") + name_list(not_diffuse) +
+                         (not_diffuse.size() > 1 ? " use their" : " uses its") + " baseColorFactor only");
+  if (!no_texcoord1.empty())
+    t.warnings.push_back("no primitive has TEXCOORD_1: material" + std::string(no_texcoord1.size() > 1 ? "s " : " ") +
+                         name_list(no_texcoord1) + " read" + (no_texcoord1.size() > 1 ? "" : "s") +
+                         " its base colour texture with TEXCOORD_0");
+  t.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+}  // namespace stokes
