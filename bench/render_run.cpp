@@ -45,7 +45,16 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
   const KernelTimes t0 = pt.kernel_times();
   const size_t nb = (size_t)rs.width * rs.height * rs.bands.count();
   std::vector<double> s1(nb, 0.0), s2(nb, 0.0);
-  std::vector<float> prev = pt.film().s0;
+  // the unbiased band estimate s0 × coverage (film/film.h): the running mean over the passes,
+  // linear in the samples, so a pass's own value is a difference of two (the resolved s0, a
+  // ratio of sums, is not)
+  auto unbiased = [](const FilmImage& f) {
+    std::vector<float> u = f.s0;
+    if (!f.band_coverage.empty())
+      for (size_t i = 0; i < u.size(); ++i) u[i] *= f.band_coverage[i];
+    return u;
+  };
+  std::vector<float> prev = unbiased(pt.film());
   double wall = 0.0;
   // a timed pass draws the samples per pixel that one run of the tracer holds (several on
   // CPU devices), as stokes render does
@@ -54,7 +63,7 @@ json run_one(ComputeDevice& device, const Scene& scene, const RunSettings& args,
     const auto t = std::chrono::steady_clock::now();
     pt.tracer().render_samples(k);
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    const std::vector<float> cur = pt.film().s0;  // running mean over passes_done passes
+    const std::vector<float> cur = unbiased(pt.film());  // running mean over passes_done passes
     const double n = pt.samples_per_pixel();
     for (size_t i = 0; i < nb; ++i) {
       const double v = cur[i] * n - prev[i] * (n - k);  // this pass alone: k samples' sum

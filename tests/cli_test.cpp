@@ -359,6 +359,19 @@ TEST(CliBasics, InfoListsTexturesNamingTheMaterial) {
   EXPECT_FALSE(contains(r.err, "texture")) << r.all();
 }
 
+// `info` describes the environment: an image (its file, size, kind, the colour fits) and
+// the polarised sky (sun, degree of polarisation).
+TEST(CliBasics, InfoDescribesTheEnvironmentImageAndTheSky) {
+  const Result image = stokes_run("info " + quote(kExamples / "environment_image.gltf"));
+  ASSERT_EQ(image.status, 0) << image.all();
+  for (const char* s : {"environment: image", "environment_sky.hdr", "64 x 32", "RGB (", "colour fits", "rotated 0 deg"})
+    EXPECT_TRUE(contains(image.out, s)) << "no '" << s << "' in\n" << image.all();
+  const Result sky = stokes_run("info " + quote(kExamples / "environment_sky.gltf"));
+  ASSERT_EQ(sky.status, 0) << sky.all();
+  for (const char* s : {"environment: polarised sky", "DoLP max 0.8", "radiance 0.3", "sun radiance 30000"})
+    EXPECT_TRUE(contains(sky.out, s)) << "no '" << s << "' in\n" << sky.all();
+}
+
 // ---- bad input files: exit status 1, one message naming the file ---------------------------
 
 struct BadInput {

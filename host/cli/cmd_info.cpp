@@ -10,7 +10,9 @@
 #include "cli/warnings.h"
 #include "render/scene_tables.h"
 #include "scene/camera_image.h"
+#include "scene/environment_image.h"
 #include "scene/gltf_loader.h"
+#include "spectra/colour.h"
 
 namespace stokes::cli {
 namespace {
@@ -47,6 +49,36 @@ void print_textures(const Scene& scene, const TextureTables& t) {
   std::printf("  texel table: %zu texels in %zu records, %s on the device (uplifted in %.0f ms)\n",
               t.texels.size() / 4, t.records.size(), bytes_text(double(t.texel_bytes() + t.record_bytes())).c_str(),
               t.build_ms);
+}
+
+// Y of a spectral radiance, 1 for a constant spectral radiance 1 (as the film's).
+double luminance_of(const Spectrum& s) { return spectrum_to_xyz(s)[1] / cie1931().y_integral; }
+
+// The environment: a constant radiance, an image (its file, size, kind, how its colours
+// were uplifted, its rotation) or the polarised sky (the sun's direction, the degree of
+// polarisation and the radiances).
+void print_environment(const Scene& scene) {
+  constexpr double kDeg = 57.29577951308232;
+  const EnvironmentImage* e = scene.environment_image.get();
+  if (!e) {
+    if (scene.environment) std::printf("  environment: constant, Y %.4g\n", luminance_of(*scene.environment));
+    return;
+  }
+  if (e->sky) {
+    const SkyModel& k = *e->sky;
+    std::printf("  environment: polarised sky, sun toward (%.3f, %.3f, %.3f), DoLP max %g, radiance %g, "
+                "sun radiance %g (disc of %.3g deg, %g K), sampled on %d x %d cells\n",
+                k.sun_direction[0], k.sun_direction[1], k.sun_direction[2], k.dolp_max, k.radiance, k.sun_radiance,
+                k.sun_angular_radius_rad * kDeg, k.sun_temperature, e->width, e->height);
+    return;
+  }
+  std::printf("  environment: image %s, %d x %d, ", e->file.string().c_str(), e->width, e->height);
+  if (e->spectral)
+    std::printf("spectral (%d bands from %g nm, %g nm apart)", e->bands, e->band_start, e->band_step);
+  else
+    std::printf("RGB (%zu colour fits%s)", e->distinct_colours, e->interpolated ? ", interpolated from a grid" : "");
+  std::printf(", rotated %g deg, radiance x %g, mean Y %.4g, loaded in %.0f ms\n", e->rotation_rad * kDeg, e->radiance,
+              luminance_of(e->mean), e->load_ms);
 }
 
 }  // namespace
@@ -164,6 +196,7 @@ int cmd_info(const std::vector<std::string>& argv) {
                   r.emission_nm.back(), r.step_nm(), r.worst_column_energy, r.worst_column_nm);
     }
   }
+  print_environment(scene);
   print_textures(scene, tables.textures);
   const Bvh bvh = build_bvh(scene.positions, scene.triangles);
   const BvhStats& s = bvh.stats;
