@@ -171,11 +171,17 @@ long samples_of(const fs::path& exr) { return (long)read_exr(exr).image.samples_
 
 TEST(ShardMerge, AnInterruptedShardMergesWithItsOwnSampleCount) {
   TempDir dir("stokes-shard-partial");
-  // a render of samples [0, 10^6) stopped by Ctrl-C after k passes holds [0, k); the Ctrl-C
-  // comes 5 s in, so that the kernels are surely built and the render under way on a loaded
-  // machine (a Ctrl-C before the render starts ends the process without output, by design)
-  const std::string line = quote(test::stokes_cli()) + " render " + quote(kLit) + " -o " + quote(dir / "cut.exr") +
-                           " --res 8x8 --spp 1000000 --quiet & pid=$!; sleep 5; kill -INT $pid; wait $pid";
+  // a render of samples [0, 10^6) stopped by Ctrl-C after k passes holds [0, k). A Ctrl-C
+  // that comes before the render has started ends the process without output, by design;
+  // on a loaded machine that can happen 1 s in, so the render is tried again with a longer
+  // wait. k must stay small (a few thousand), or the float sums of the merge and of the
+  // reference render of 2k samples drift apart by more than rounding: 32x32 pixels, one
+  // sample per pixel in each run of the pool.
+  const std::string res = " --res 32x32 ";
+  const std::string render = quote(test::stokes_cli()) + " render " + quote(kLit) + " -o " + quote(dir / "cut.exr") +
+                             res + "--samples-per-run 1 --spp 1000000 --quiet";
+  const std::string line = "for t in 1 2 4 8; do " + render + " & pid=$!; sleep $t; kill -INT $pid; wait $pid; s=$?; " +
+                           "if [ -f " + quote(dir / "cut.exr") + " ]; then exit $s; fi; done; exit 99";
   const auto cut = test::run_command(line);
   ASSERT_EQ(cut.status, 130) << cut.output;
   const long k = samples_of(dir / "cut.exr");
@@ -184,8 +190,10 @@ TEST(ShardMerge, AnInterruptedShardMergesWithItsOwnSampleCount) {
   EXPECT_FALSE(c.image.complete());
   EXPECT_EQ(c.image.metadata.at("stokes:sampleRanges"), "0:" + std::to_string(k));
   // [k, 2k): the second of two shards of 2k samples
-  render_lit(dir, "rest.exr", "--shard 1/2", kLit, 2 * k);
-  auto r = stokes("merge " + quote(dir / "rest.exr") + " " + quote(dir / "cut.exr") + " -o " + quote(dir / "m.exr"));
+  auto r = stokes("render " + quote(kLit) + " -o " + quote(dir / "rest.exr") + res + "--quiet --shard 1/2 --spp " +
+                  std::to_string(2 * k));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = stokes("merge " + quote(dir / "rest.exr") + " " + quote(dir / "cut.exr") + " -o " + quote(dir / "m.exr"));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("incomplete"), std::string::npos) << r.output;
   const ExrImage m = read_exr(dir / "m.exr");
@@ -196,7 +204,7 @@ TEST(ShardMerge, AnInterruptedShardMergesWithItsOwnSampleCount) {
             std::string::npos)
       << m.image.metadata.at("stokes:merged");
   // = the render of samples [0, 2k)
-  r = stokes("render " + quote(kLit) + " -o " + quote(dir / "ref.exr") + " --res 8x8 --quiet --spp " +
+  r = stokes("render " + quote(kLit) + " -o " + quote(dir / "ref.exr") + res + "--quiet --spp " +
              std::to_string(2 * k));
   ASSERT_EQ(r.status, 0) << r.output;
   expect_same_image(dir / "m.exr", dir / "ref.exr");
