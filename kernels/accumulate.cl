@@ -48,15 +48,15 @@ typedef struct {
   int band[STOKES_NWL];
 } FilmLanes;
 
-inline FilmLanes film_lanes(const float* lambda, WAVEFRONT_PARAMS) {
-  FilmLanes f;
+/* (fills *f rather than returning the struct: inlined into the kernel's loop, a struct
+ * return leaves llvm.experimental.noalias.scope.decl behind, which Oclgrind cannot run) */
+inline void film_lanes(const float* lambda, FilmLanes* f, WAVEFRONT_PARAMS) {
   const floatN lam = vloadN(0, lambda);
-  f.inv_np = 1.0f / (STOKES_NWL * wavelength_pdfN(lam));
-  vstoreN(convert_intN(floor((lam - band_start) / band_step)), 0, f.band);
-  f.x = spectrum_evalN(spectra, SPECTRUM_CIE_X, lam);
-  f.y = spectrum_evalN(spectra, SPECTRUM_CIE_Y, lam);
-  f.z = spectrum_evalN(spectra, SPECTRUM_CIE_Z, lam);
-  return f;
+  f->inv_np = 1.0f / (STOKES_NWL * wavelength_pdfN(lam));
+  vstoreN(convert_intN(floor((lam - band_start) / band_step)), 0, f->band);
+  f->x = spectrum_evalN(spectra, SPECTRUM_CIE_X, lam);
+  f->y = spectrum_evalN(spectra, SPECTRUM_CIE_Y, lam);
+  f->z = spectrum_evalN(spectra, SPECTRUM_CIE_Z, lam);
 }
 
 /* What component c of a path's radiance adds to its pixel: each lane's share of its band
@@ -142,7 +142,8 @@ inline void accumulate_path(int i, WAVEFRONT_PARAMS) {
 #endif
   float lambda[STOKES_NWL], L[STOKES_NWL];
   vstoreN(vloadN(i, path_lambda), 0, lambda);
-  const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
+  FilmLanes fl;
+  film_lanes(lambda, &fl, WAVEFRONT_ARGS);
   FilmAdd add[STOKES_ROWS];
   int finite = 1;
   const int clamped = sample_clamp > 0.0f;
@@ -200,7 +201,8 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
     for (int j = 0; j < STOKES_NWL; ++j) s += Lx[j] != 0.0f ? row[j] * Lx[j] : 0.0f; /* (no inf · 0) */
     light_side[k] = s;
   }
-  const FilmLanes fl = film_lanes(lambda, WAVEFRONT_ARGS);
+  FilmLanes fl;
+  film_lanes(lambda, &fl, WAVEFRONT_ARGS);
   FilmAdd add[STOKES_ROWS];
   int finite = 1;
   float f[STOKES_NWL]; /* --clamp: each lane's factor, from S0 (row 0, formed first) */

@@ -47,6 +47,19 @@ t1=$(now_s)
 status=0
 # every case of those executables: tests/CMakeLists.txt labels each case with its executable
 labels="^($(IFS='|'; echo "${tests[*]}"))\$"
-ctest --test-dir "$dir" -j "$jobs" --output-on-failure -L "$labels" "$@" || status=$?
+log="$dir/sanitizer-tests.log"
+set +e
+ctest --test-dir "$dir" -j "$jobs" --output-on-failure -L "$labels" "$@" 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
+set -e
+# LeakSanitizer's own tracer sometimes crashes while it stops a process's threads at exit
+# ("LeakSanitizer has encountered a fatal error", after the test passed; seen with PoCL's
+# worker threads on a loaded machine): that is no finding, so the failed cases run once
+# more; a real finding fails again.
+if [ "$status" -ne 0 ] && grep -q "LeakSanitizer has encountered a fatal error" "$log"; then
+  echo "sanitizers: LeakSanitizer's tracer crashed (not a finding); the failed cases once more"
+  status=0
+  ctest --test-dir "$dir" --output-on-failure --rerun-failed || status=$?
+fi
 echo "sanitizer tests (${#tests[@]} executables): $(elapsed "$t1") s; total $(elapsed "$t0") s"
 exit $status
