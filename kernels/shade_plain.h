@@ -26,6 +26,7 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const int dispersive = material_lanes(family, &sp.m, spectra, sp.lambda, v.entering, pa, pb);
   if (family == MATERIAL_DIFFUSE) texture_reflectance(&sp.m, sp.tri, hit[path], sp.depth, dot(sp.wo_w, sp.v.ng), sp.lambda, pa,
                                                      TEXTURE_ARGS, TEXTURE_LOD_ARGS);
+  if (family == MATERIAL_DIFFUSE) vertex_colour(&sp.m, sp.tri, hit[path].y, hit[path].z, sp.lambda, pa, VERTEX_COLOUR_ARGS);
   const int single_lane = single_lane_of(sp.flags, beta.v);
   if (single_lane == -2) return 0; /* a dispersed path with nothing left */
   const float alpha = sp.m.roughness;

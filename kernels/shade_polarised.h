@@ -75,6 +75,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const int dispersive = material_lanes(family, &m, spectra, sp.lambda, v.entering, pa, pb);
   if (family == MATERIAL_DIFFUSE) texture_reflectance(&m, sp.tri, hit[path], sp.depth, dot(wo_w, v.ng), sp.lambda, pa,
                                                      TEXTURE_ARGS, TEXTURE_LOD_ARGS);
+  if (family == MATERIAL_DIFFUSE) vertex_colour(&m, sp.tri, hit[path].y, hit[path].z, sp.lambda, pa, VERTEX_COLOUR_ARGS);
   float alive[STOKES_NWL];
   for (int k = 0; k < STOKES_NWL; ++k) alive[k] = row[0][k].x;
   const int single_lane = single_lane_of(flags, alive);

@@ -149,6 +149,30 @@ inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, 
   vstoreN(r, 0, pa);
 }
 
+/* The arguments of vertex_colour that a wavefront kernel passes on. */
+#define VERTEX_COLOUR_ARGS vertex_colored, vertex_colors
+
+/* COLOR_0 on a diffuse material: its reflectance per lane (pa, the base colour's, textured or
+ * not) times the vertex colours' spectra interpolated at the hit (b1, b2) of triangle `tri`:
+ * the three vertices' sigmoid-polynomial spectra evaluated per lane and weighted by the
+ * barycentrics (not their coefficients), so that the product stays in [0, 1]. A scene without
+ * vertex colours (vertex_colored 0, the same for every work-item) pays one branch. */
+inline void vertex_colour(const DeviceMaterial* m, uint4 tri, float b1, float b2, const float* lambda, float* pa,
+                          uint vertex_colored, global const float4* vertex_colors) {
+  if (vertex_colored == 0u || m->type != MATERIAL_DIFFUSE) return;
+  const floatN l = vloadN(0, lambda);
+  float4 c = vertex_colors[tri.x];
+  c.w = 1.0f - b1 - b2;
+  floatN s = rgb_sigmoid_lanes(c, l);
+  c = vertex_colors[tri.y];
+  c.w = b1;
+  s += rgb_sigmoid_lanes(c, l);
+  c = vertex_colors[tri.z];
+  c.w = b2;
+  s += rgb_sigmoid_lanes(c, l);
+  vstoreN(vloadN(0, pa) * clamp(s, (floatN)(0.0f), (floatN)(1.0f)), 0, pa);
+}
+
 /* 1 when the hit (b1, b2) of triangle `prim` is cut out: its material is alpha-masked and
  * the alpha there (the texture's filtered alpha times the factor's, or the factor's alone)
  * is below its cutoff. */

@@ -45,6 +45,10 @@ struct Quad {
   std::array<glm::vec2, 4> uv;
   std::vector<glm::vec2> uv1;
   json material;
+  // COLOR_0 if any: 3 or 4 components per corner (color_components), written as float
+  // (5126) or normalized unsigned byte (5121) / short (5123), color_type
+  std::vector<float> color;
+  int color_components = 0, color_type = 5126;
 };
 
 // The quad [xl, xr] × [yb, yt] of the plane z = 0, facing +z, its texture coordinates from
@@ -101,6 +105,21 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
     attrs["NORMAL"] = add_view(nrm, sizeof nrm, 4, "VEC3", 5126);
     attrs["TEXCOORD_0"] = add_view(uv, sizeof uv, 4, "VEC2", 5126);
     if (!q.uv1.empty()) attrs["TEXCOORD_1"] = add_view(uv1, sizeof uv1, 4, "VEC2", 5126);
+    if (q.color_components > 0) {
+      const char* type = q.color_components == 3 ? "VEC3" : "VEC4";
+      if (q.color_type == 5126) {
+        attrs["COLOR_0"] = add_view(q.color.data(), q.color.size() * sizeof(float), 4, type, 5126);
+      } else if (q.color_type == 5121) {
+        std::vector<unsigned char> c;
+        for (float f : q.color) c.push_back((unsigned char)std::lround(f * 255.0f));
+        attrs["COLOR_0"] = add_view(c.data(), c.size(), 4, type, 5121);
+      } else {
+        std::vector<uint16_t> c;
+        for (float f : q.color) c.push_back((uint16_t)std::lround(f * 65535.0f));
+        attrs["COLOR_0"] = add_view(c.data(), c.size() * 2, 4, type, 5123);
+      }
+      accessors.back()["normalized"] = q.color_type != 5126;
+    }
     const int ind = add_view(idx, sizeof idx, 6, "SCALAR", 5123);
     materials.push_back(q.material);
     meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
@@ -453,6 +472,90 @@ TEST(TextureMinification, AFineCheckerFarAwayIsItsMeanInEveryPixel) {
   EXPECT_NEAR(flat.mean, 0.5, 3 * flat.se + 1e-6) << "se " << flat.se;
   // level 0 read at each sample: rms 0.095 against the flat plane's 0.030
   EXPECT_LT(checker_rms, 1.25 * flat_rms) << "flat plane's rms " << flat_rms;
+}
+
+// ---- vertex colours (COLOR_0) ------------------------------------------------------------------
+
+// The loader reads COLOR_0 as float VEC3 and as normalized unsigned byte VEC4 and unsigned
+// short VEC3 (white for the vertices of a primitive without it), and the device tables hold
+// each vertex's uplift: a white vertex's spectrum is 1, a coloured one's its colour's.
+TEST(VertexColour, LoaderReadsFloatAndNormalizedIntegerForms) {
+  const fs::path dir = temp_dir() / "colour_loader";
+  fs::create_directories(dir);
+  const json grey = {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}}}};
+  std::vector<Quad> quads;
+  for (int q = 0; q < 4; ++q) quads.push_back(plane_quad(3.0f * q, 3.0f * q + 2, 0, 2, 0, 1, grey));
+  quads[0].color = {0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f};
+  quads[0].color_components = 3;
+  for (int k = 0; k < 4; ++k) quads[1].color.insert(quads[1].color.end(), {51 / 255.0f, 1.0f, 0.0f, 0.5f});
+  quads[1].color_components = 4;
+  quads[1].color_type = 5121;
+  for (int k = 0; k < 4; ++k) quads[2].color.insert(quads[2].color.end(), {0.25f, 0.5f, 0.75f});
+  quads[2].color_components = 3;
+  quads[2].color_type = 5123;
+  // quads[3]: no COLOR_0
+  const fs::path file = write_scene(dir, quads, json::array(), json::array(), json::array(), 5.0f, 1.0f, 1.0f,
+                                    {{"spectrum", 1.0}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  ASSERT_EQ(scene.colors.size(), scene.positions.size());
+  ASSERT_EQ(scene.positions.size(), 16u);
+  const glm::vec4 want[4] = {{0.2f, 0.4f, 0.6f, 1.0f}, {0.2f, 1.0f, 0.0f, 0.5f}, {0.25f, 0.5f, 0.75f, 1.0f}, {1, 1, 1, 1}};
+  for (size_t v = 0; v < 16; ++v)
+    for (int c = 0; c < 4; ++c)
+      EXPECT_NEAR(scene.colors[v][c], want[v / 4][c], c == 3 && v / 4 == 1 ? 1.0 / 255 : 1e-4) << "vertex " << v << " component " << c;
+  const SceneTables tables = build_scene_tables(scene);
+  const std::vector<float>& vc = tables.textures.vertex_colors;
+  ASSERT_EQ(vc.size(), 16u * 4);
+  for (size_t v = 0; v < 16; ++v) {
+    const SigmoidPolynomial p{vc[v * 4], vc[v * 4 + 1], vc[v * 4 + 2]};
+    const SigmoidPolynomial exact = fit_sigmoid_polynomial({want[v / 4].x, want[v / 4].y, want[v / 4].z});
+    for (double l = 400; l <= 700; l += 50) EXPECT_NEAR(p(l), exact(l), 1e-5) << "vertex " << v << " at " << l << " nm";
+  }
+  // a scene without COLOR_0 has no vertex colours
+  const Scene plain = load_gltf(write_scene(dir, {quads[3]}, json::array(), json::array(), json::array(), 5.0f, 1.0f, 1.0f,
+                                            {{"spectrum", 1.0}, {"radiance", 1.0}}));
+  EXPECT_TRUE(plain.colors.empty());
+  EXPECT_TRUE(build_scene_tables(plain).textures.vertex_colors.empty());
+}
+
+// Two planes side by side under a uniform D65 environment: the left white (baseColorFactor
+// 1) with COLOR_0 one colour at all four vertices, the right untextured with that colour
+// as its baseColorFactor. Both reflect the same luminance and colour, within 3 standard
+// errors.
+TEST(VertexColour, AConstantVertexColourRendersAsTheSameBaseColourFactor) {
+  const fs::path dir = temp_dir() / "colour_render";
+  fs::create_directories(dir);
+  const float rgb[3] = {0.7f, 0.25f, 0.1f};
+  const json white = {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}}}};
+  const json factor = {{"pbrMetallicRoughness", {{"baseColorFactor", {rgb[0], rgb[1], rgb[2], 1.0}}, {"metallicFactor", 0.0}}}};
+  std::vector<Quad> quads = {plane_quad(-2.1f, -0.1f, -1, 1, 0, 1, white), plane_quad(0.1f, 2.1f, -1, 1, 0, 1, factor)};
+  for (int k = 0; k < 4; ++k) quads[0].color.insert(quads[0].color.end(), {rgb[0], rgb[1], rgb[2], 1.0f});
+  quads[0].color_components = 4;
+  const float d = 4.0f, yfov = 2.0f * std::atan(1.1f / 4.0f);
+  const int W = 64, H = 32;
+  const fs::path file = write_scene(dir, quads, json::array(), json::array(), json::array(), d, yfov, 2.0f,
+                                    {{"spectrum", "D65"}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  const PassStats st = render_passes(scene, settings(W, H), 16);
+  std::vector<double> left[3], right[3];
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const glm::vec2 a = plane_point(px, py, W, H, d, yfov), b = plane_point(px + 1, py + 1, W, H, d, yfov);
+      const float lo_x = std::min(a.x, b.x), hi_x = std::max(a.x, b.x), lo_y = std::min(a.y, b.y), hi_y = std::max(a.y, b.y);
+      if (lo_y < -0.95f || hi_y > 0.95f) continue;
+      std::vector<double>* side = lo_x > -2.05f && hi_x < -0.15f ? left : lo_x > 0.15f && hi_x < 2.05f ? right : nullptr;
+      if (!side) continue;
+      for (int c = 0; c < 3; ++c) side[c].push_back(st.xyz_mean[(py * W + px) * 3 + c]);
+    }
+  for (int c = 0; c < 3; ++c) {
+    const RegionEstimate l = region_estimate(left[c]), r = region_estimate(right[c]);
+    ASSERT_GT(l.n, 100u);
+    ASSERT_GT(r.n, 100u);
+    ASSERT_GT(r.mean, 0.01);
+    EXPECT_NEAR(l.mean, r.mean, 3 * std::sqrt(l.se * l.se + r.se * r.se)) << "XYZ component " << c;
+  }
 }
 
 }  // namespace

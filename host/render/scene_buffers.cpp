@@ -39,6 +39,11 @@ SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& 
   b.fluorescence_table = device.upload(b.tables.fluorescence, "the fluorescence matrices");
   b.textures = device.upload(b.tables.textures.records, "the texture records");
   b.texels = device.upload(b.tables.textures.texels, "the texel table");
+  const std::vector<float>& vc = b.tables.textures.vertex_colors;
+  b.vertex_colored = vc.empty() ? 0u : 1u;
+  std::vector<cl_float4> colors(vc.empty() ? 1 : vc.size() / 4, cl_float4{{0.0f, 0.0f, 0.0f, 0.0f}});
+  for (size_t i = 0; i < vc.size() / 4; ++i) colors[i] = {{vc[i * 4], vc[i * 4 + 1], vc[i * 4 + 2], 0.0f}};
+  b.vertex_colors = device.upload(colors, "the vertex colours (COLOR_0)");
   b.alpha_masked = (cl_uint)b.tables.alpha_masked;
   b.light_count = (cl_uint)b.tables.lights.size();
   b.environment_light = (cl_int)b.tables.environment_light;

@@ -157,6 +157,31 @@ TextureTables build_texture_tables(const Scene& scene) {
     t.records.push_back(d);
     t.uses.push_back({m.base_color_texture, name});
   }
+  // COLOR_0: every vertex's colour uplifted (exactly for at most 1024 distinct colours)
+  if (!scene.colors.empty()) {
+    std::vector<float> rgba(scene.positions.size() * 4, 1.0f);
+    for (size_t i = 0; i < scene.colors.size() && i < scene.positions.size(); ++i)
+      for (int k = 0; k < 3; ++k) rgba[i * 4 + size_t(k)] = scene.colors[i][k];
+    t.vertex_colors.resize(rgba.size());
+    uplift_block(rgba, t.vertex_colors.data());
+    for (size_t i = 0; i < scene.positions.size(); ++i) t.vertex_colors[i * 4 + 3] = 0.0f;
+    // the materials that do not render them: those of the triangles with a coloured vertex
+    std::vector<bool> coloured(scene.materials.size(), false);
+    for (const Triangle& tr : scene.triangles)
+      for (uint32_t v : tr.v)
+        if (v < scene.colors.size() && tr.material < coloured.size() &&
+            (scene.colors[v].x != 1.0f || scene.colors[v].y != 1.0f || scene.colors[v].z != 1.0f))
+          coloured[tr.material] = true;
+    std::vector<std::string> names;
+    for (size_t mi = 0; mi < scene.materials.size(); ++mi)
+      if (coloured[mi] && scene.materials[mi].type != MaterialType::kDiffuse)
+        names.push_back("'" + (scene.materials[mi].name.empty() ? "#" + std::to_string(mi) : scene.materials[mi].name) +
+                        "' (" + material_type_name(scene.materials[mi].type) + ")");
+    if (!names.empty())
+      t.warnings.push_back("vertex colours (COLOR_0) are rendered on diffuse materials only: material" +
+                           std::string(names.size() > 1 ? "s " : " ") + name_list(names) +
+                           (names.size() > 1 ? " ignore them" : " ignores them"));
+  }
   if (!not_diffuse.empty())
     t.warnings.push_back("base colour textures are rendered on diffuse materials only: material" +
                          std::string(not_diffuse.size() > 1 ? "s " : " ") + name_list(not_diffuse) +

@@ -21,6 +21,9 @@ struct TextureTables {
     std::string material;
   };
   std::vector<Use> uses;
+  // COLOR_0 (kernels/texture.h: vertex_colour): 4 floats per vertex of the scene,
+  // (c0, c1, c2, 0) the uplift of its colour (white where a vertex has none); empty: none
+  std::vector<float> vertex_colors;
   std::vector<std::string> warnings;   // textures that are not rendered, naming the materials
   double build_ms = 0.0;               // the uplift of every texel
 

@@ -1418,6 +1418,7 @@ class Loader {
       fail(label + " has the wrong type (expected " +
            (type == TINYGLTF_TYPE_SCALAR ? "SCALAR"
             : type == TINYGLTF_TYPE_VEC2 ? "VEC2"
+            : type == TINYGLTF_TYPE_VEC4 ? "VEC4"
                                          : "VEC3") +
            ")");
     if (std::find(component_types.begin(), component_types.end(), a.componentType) == component_types.end())
@@ -1480,7 +1481,7 @@ class Loader {
     const AccessorView pos =
         accessor(pos_index, label + " POSITION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
     const size_t n = pos.count;
-    std::optional<AccessorView> nrm, uv, uv1;
+    std::optional<AccessorView> nrm, uv, uv1, col;
     if (int i = attr("NORMAL"); i >= 0) {
       nrm = accessor(i, label + " NORMAL", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
       if (nrm->count != n)
@@ -1503,6 +1504,20 @@ class Loader {
                      true);
       if (uv1->count != n)
         fail(label + ": TEXCOORD_1 has " + std::to_string(uv1->count) + " elements but POSITION has " +
+             std::to_string(n));
+    }
+
+    if (int i = attr("COLOR_0"); i >= 0) {
+      // VEC3 or VEC4; float, or normalized unsigned byte / short
+      const int type = i < int(model_.accessors.size()) && model_.accessors[size_t(i)].type == TINYGLTF_TYPE_VEC3
+                           ? TINYGLTF_TYPE_VEC3
+                           : TINYGLTF_TYPE_VEC4;
+      col = accessor(i, label + " COLOR_0", type,
+                     {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                     true);
+      if (col->count != n)
+        fail(label + ": COLOR_0 has " + std::to_string(col->count) + " elements but POSITION has " +
              std::to_string(n));
     }
 
@@ -1573,6 +1588,20 @@ class Loader {
         scene_.texcoords1.push_back(uv1 ? glm::vec2(float(uv1->get(i, 0)), float(uv1->get(i, 1))) : glm::vec2(0.0f));
     };
 
+    // COLOR_0: kept once any primitive has it, white where none; linear, clamped to [0, 1]
+    if (col && scene_.colors.size() < scene_.positions.size())
+      scene_.colors.resize(scene_.positions.size(), glm::vec4(1.0f));
+    auto push_color = [&](uint32_t i) {
+      if (scene_.colors.empty() && !col) return;
+      glm::vec4 c(1.0f);
+      if (col)
+        for (int k = 0; k < col->components; ++k) {
+          const double v = col->get(i, k);
+          c[k] = std::isfinite(v) ? float(std::clamp(v, 0.0, 1.0)) : 0.0f;
+        }
+      scene_.colors.push_back(c);
+    };
+
     if (scene_.positions.size() + (nrm ? n : 3 * tris.size()) > std::numeric_limits<uint32_t>::max())
       fail(label + ": the scene has more than 2^32 vertices");
     const uint32_t base = uint32_t(scene_.positions.size());
@@ -1584,6 +1613,7 @@ class Loader {
         scene_.normals.push_back(safe_normalize(nn, glm::vec3(0.0f, 0.0f, 1.0f)));
         scene_.texcoords.push_back(texcoord(i));
         push_texcoord1(i);
+        push_color(i);
       }
       for (auto t : tris) {
         if (flip) std::swap(t[1], t[2]);
@@ -1602,6 +1632,7 @@ class Loader {
           scene_.normals.push_back(fn);
           scene_.texcoords.push_back(texcoord(t[size_t(k)]));
           push_texcoord1(t[size_t(k)]);
+          push_color(t[size_t(k)]);
         }
         scene_.triangles.push_back({{v0, v0 + 1, v0 + 2}, material});
       }

@@ -222,6 +222,7 @@ struct Scene {
   std::vector<glm::vec3> normals;    // shading normals (face normals where the file has none)
   std::vector<glm::vec2> texcoords;  // (0,0) where the file has none
   std::vector<glm::vec2> texcoords1;  // TEXCOORD_1; empty when no primitive has it, else (0,0) where none
+  std::vector<glm::vec4> colors;  // COLOR_0 (linear RGBA); empty when no primitive has it, else white where none
   std::vector<Triangle> triangles;
 
   std::vector<Material> materials;  // the last one may be the default material

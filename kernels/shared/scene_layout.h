@@ -135,6 +135,9 @@ typedef struct {
  *   bvh_nodes, bvh_packs  the 8-wide BVH (shared/bvh_layout.h)
  *   positions, normals    float4 per vertex (w = 1, resp. 0); texcoords float2 per vertex
  *   texcoords1            TEXCOORD_1, float2 per vertex (one entry when the scene has none)
+ *   vertex_colors, vertex_colored  COLOR_0: float4 (c0, c1, c2, 0) per vertex, the sigmoid-
+ *                         polynomial uplift of its linear-sRGB colour (kernels/texture.h:
+ *                         vertex_colour); one entry and vertex_colored 0 when the scene has none
  *   textures, texels      DeviceTexture per (texture, material factor); the texel table
  *   alpha_masked          how many materials are MATERIAL_FLAG_ALPHA_MASK (0: traversal never
  *                         looks at a hit's material)
@@ -154,6 +157,8 @@ typedef struct {
   X(normals, global const float4*)                      \
   X(texcoords, global const float2*)                    \
   X(texcoords1, global const float2*)                   \
+  X(vertex_colors, global const float4*)                \
+  X(vertex_colored, uint)                               \
   X(textures, global const DeviceTexture*)              \
   X(texels, global const float4*)                       \
   X(alpha_masked, uint)                                 \
