@@ -11,6 +11,7 @@
 #include "shared/path_state.h"
 #include "spectrum_table.h"
 #include "environment.h"
+#include "texture.h"
 
 #include "config.h"
 
@@ -27,6 +28,8 @@ typedef struct {
   int texel;        /* then Le(λ) is pixel `texel`'s radiance */
   float dolp;       /* a polarised light (the sky): its degree of linear polarisation, */
   float3 evec;      /* and E-vector (⊥ wi); dolp 0 for every other light */
+  int etex;         /* 1: an emissive texture's taps (texture.h: emission_taps) multiply Le */
+  float4 etap[4];
 } LightSample;
 
 /* Index of the light chosen by u (binary search over the cdf). */
@@ -65,7 +68,9 @@ inline float light_pdf_triangle(global const DeviceLight* lights, global const i
 /* Samples a light as seen from p. Returns 0 when the sample carries nothing. */
 inline int light_sample(global const DeviceLight* lights, uint count, global const float* spectra,
                         global const float4* positions, global const uint4* triangles, float3 p,
-                        const float* lambda, float u0, float u1, float u2, LightSample* ls) {
+                        const float* lambda, float u0, float u1, float u2, LightSample* ls,
+                        global const float2* texcoords, global const float2* texcoords1,
+                        global const DeviceTexture* textures, global const float4* texels) {
   if (count == 0) return 0;
   const int li = light_choose(lights, count, u0);
   const DeviceLight L = lights[li];
@@ -76,6 +81,7 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   ls->texel = -1;
   ls->dolp = 0.0f;
   ls->evec = (float3)(0.0f);
+  ls->etex = 0;
   switch (L.type) {
     case LIGHT_TRIANGLE: {
       float3 p0, p1, p2;
@@ -95,6 +101,12 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
       if (cos_l < 1e-7f) return 0;
       ls->pdf = L.pmf * d2 / (cos_l * L.area);
       ls->delta = 0;
+      if (L.texture >= 0) { /* the barycentrics sample_triangle used */
+        const DeviceTexture t = textures[L.texture];
+        const float su = sqrt(u1);
+        emission_taps(&t, triangles[L.prim], u2 * su, su - u2 * su, texcoords, texcoords1, texels, ls->etap);
+        ls->etex = 1;
+      }
       break;
     }
     case LIGHT_POINT:
@@ -171,14 +183,17 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   }
   ls->spectrum = L.spectrum;
   ls->scale = scale;
-  vstoreN(scale * spectrum_evalN(spectra, L.spectrum, vloadN(0, lambda)), 0, ls->Le.v);
+  floatN le = scale * spectrum_evalN(spectra, L.spectrum, vloadN(0, lambda));
+  if (ls->etex) le *= emission_multiplier(ls->etap, vloadN(0, lambda));
+  vstoreN(le, 0, ls->Le.v);
   return 1;
 }
 
 /* Le of a light sample at another wavelength (a fluorescent vertex's light-side batch). */
 inline float light_sample_at(const LightSample* ls, global const float* spectra, float lambda) {
   if (ls->env_row >= 0) return env_radiance(spectra, env_block(spectra, ls->env_row), ls->texel, lambda);
-  return ls->scale * spectrum_eval(spectra, ls->spectrum, lambda);
+  const float le = ls->scale * spectrum_eval(spectra, ls->spectrum, lambda);
+  return ls->etex ? le * emission_multiplier_at(ls->etap, lambda) : le;
 }
 
 /* The light an escaping ray along d (unit) sees from the environment light `env`

@@ -68,7 +68,7 @@ STOKES_INLINE int shade_light_sample(const ShadePoint* s, LightSample* ls, WAVEF
   if (light_count == 0) return 0;
   const float2 u = shade_pair(s, DIM_LIGHT_U);
   return light_sample(lights, light_count, spectra, positions, triangles, s->v.p, s->lambda,
-                      shade_uniform(s, DIM_LIGHT_CHOICE), u.x, u.y, ls);
+                      shade_uniform(s, DIM_LIGHT_CHOICE), u.x, u.y, ls, TEXTURE_ARGS);
 }
 
 /* The flags after a BSDF sample: the last-vertex bits replaced by this sample's. */

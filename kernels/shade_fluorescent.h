@@ -115,7 +115,7 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
     LightSample ls;
     const float2 ul = shade_pair(&sp, DIM_LIGHT_U);
     if (light_sample(lights, light_count, spectra, positions, triangles, v.p, lambda,
-                     sample_uniform(stream, DIM_VERTEX(depth, DIM_LIGHT_CHOICE)), ul.x, ul.y, &ls)) {
+                     sample_uniform(stream, DIM_VERTEX(depth, DIM_LIGHT_CHOICE)), ul.x, ul.y, &ls, TEXTURE_ARGS)) {
       const float3 wi = to_local(&v, ls.wi);
       const float gcos = dot(ls.wi, v.ng);
       if (wi.z > 0.0f && gcos > 0.0f) {

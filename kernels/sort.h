@@ -22,7 +22,7 @@
 
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
-STOKES_INLINE void add_emission(int path, uint flags, int row, float w, WAVEFRONT_PARAMS) {
+STOKES_INLINE void add_emission(int path, uint flags, int row, floatN w, WAVEFRONT_PARAMS) {
   const floatN le = w * spectrum_evalN(spectra, row, vloadN(path, path_lambda));
   if (!(flags & PATH_FLAG_POLARISED)) { /* unpolarised light through a plain path: S0 only */
     const size_t o = (size_t)path * STOKES_ROWS;
@@ -123,7 +123,14 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
         const float lp = light_pdf_triangle(lights, prim_light, positions, triangles, prim, d, h.x);
         w = power_heuristic(path_prev_pdf[path], lp);
       }
-      add_emission(path, flags, m.emission, w, WAVEFRONT_ARGS);
+      floatN we = (floatN)(w);
+      if (m.emission_texture >= 0) { /* an emissive texture (texture.h), at level 0 */
+        const DeviceTexture t = textures[m.emission_texture];
+        float4 tap[4];
+        emission_taps(&t, tri, h.y, h.z, texcoords, texcoords1, texels, tap);
+        we *= emission_multiplier(tap, vloadN(path, path_lambda));
+      }
+      add_emission(path, flags, m.emission, we, WAVEFRONT_ARGS);
     }
   }
   if (depth >= max_depth || m.type == MATERIAL_EMITTER) return SORT_ENDED;

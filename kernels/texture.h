@@ -149,6 +149,36 @@ inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, 
   vstoreN(r, 0, pa);
 }
 
+/* An emissive texture (DeviceMaterial.emission_texture, level 0) at the hit (b1, b2) of
+ * triangle `tri`: the texels' coefficients, each with its filter weight in w. */
+inline void emission_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, global const float2* texcoords,
+                          global const float2* texcoords1, global const float4* texels, float4* tap) {
+  int idx[4];
+  float w[4];
+  texture_taps(t, tri, b1, b2, 0.0f, texcoords, texcoords1, idx, w);
+  for (int k = 0; k < 4; ++k) {
+    tap[k] = texels[idx[k]];
+    tap[k].w = w[k];
+  }
+}
+
+/* The emission's multiplier per lane from those taps: the texels' spectra, weighted, in [0, 1]. */
+inline floatN emission_multiplier(const float4* tap, floatN l) {
+  floatN r = rgb_sigmoid_lanes(tap[0], l);
+  for (int k = 1; k < 4; ++k) r += rgb_sigmoid_lanes(tap[k], l);
+  return fmin(r, (floatN)(1.0f));
+}
+
+/* ... at one wavelength. */
+inline float emission_multiplier_at(const float4* tap, float lambda) {
+  float r = 0.0f;
+  for (int k = 0; k < 4; ++k) {
+    const float x = clamp(mad(mad(tap[k].x, lambda, tap[k].y), lambda, tap[k].z), -1e18f, 1e18f);
+    r += tap[k].w * (0.5f + 0.5f * x * rsqrt(1.0f + x * x));
+  }
+  return fmin(r, 1.0f);
+}
+
 /* The arguments of vertex_colour that a wavefront kernel passes on. */
 #define VERTEX_COLOUR_ARGS vertex_colored, vertex_colors
 

@@ -734,6 +734,7 @@ LightScene light_scene() {
   auto tri_light = [&](int prim, unsigned flags) {
     DeviceLight L{};
     L.type = LIGHT_TRIANGLE;
+    L.texture = -1;  // no emissive texture
     L.spectrum = kRowConst;
     L.prim = prim;
     L.flags = flags;

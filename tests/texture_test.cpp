@@ -558,5 +558,73 @@ TEST(VertexColour, AConstantVertexColourRendersAsTheSameBaseColourFactor) {
   }
 }
 
+// ---- emissive textures ------------------------------------------------------------------------
+
+// Under a black environment, a grey floor beside an emitter (seen by the camera, in the
+// floor's plane: it does not light it) and lit by a second, unseen emitter above it, facing
+// down. Scene A: both emitters are 2 x 1 quads with an emissive texture black in their
+// left half and white in their right (NEAREST) times emissiveFactor; scene B: only the
+// right halves, untextured, with the same factor. Both images agree, pixel region by region
+// (the floor, the left and the right half of the seen emitter), within 3 standard errors:
+// the texture is read where the camera sees the emitter, where light sampling picks a point
+// on it (the floor's direct light) and in the light's power.
+TEST(TextureEmissive, AHalfBlackEmissiveTextureLightsAsTheWhiteHalfAlone) {
+  const fs::path dir = temp_dir() / "emissive";
+  fs::create_directories(dir);
+  write_png(dir / "half.png", 2, 1, {0, 0, 0, 255, 255, 255});
+  const json floor = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}}}};
+  auto emitter = [](bool textured) {
+    json m = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.0, 0.0, 0.0, 1.0}}, {"metallicFactor", 0.0}}},
+              {"emissiveFactor", {1.0, 0.9, 0.7}}};
+    if (textured) m["emissiveTexture"] = {{"index", 0}};
+    return m;
+  };
+  // the unseen emitter at z = 1.5 over x in [-3, -1] (left) and [-2, -1] (right half), facing -z
+  auto overhead = [&](float xl, bool textured) {
+    Quad q;
+    q.p = {glm::vec3(xl, -1, 1.5f), glm::vec3(xl, 1, 1.5f), glm::vec3(-1, 1, 1.5f), glm::vec3(-1, -1, 1.5f)};
+    const float u0 = textured ? 0.0f : 0.5f;
+    q.uv = {glm::vec2(u0, 1), glm::vec2(u0, 0), glm::vec2(1, 0), glm::vec2(1, 1)};
+    q.material = emitter(textured);
+    return q;
+  };
+  auto render = [&](bool textured) {
+    const std::vector<Quad> quads = {plane_quad(-1, 0, -0.5f, 0.5f, 0, 1, floor),
+                                     plane_quad(textured ? 0.2f : 0.6f, 1.0f, -0.2f, 0.2f, textured ? 0.0f : 0.5f, 1, emitter(textured)),
+                                     overhead(textured ? -3.0f : -2.0f, textured)};
+    const fs::path file = write_scene(dir, quads, json::array({{{"uri", "half.png"}}}),
+                                      json::array({{{"source", 0}, {"sampler", 0}}}),
+                                      json::array({{{"magFilter", 9728}, {"minFilter", 9728}}}), 3.0f,
+                                      2.0f * std::atan(0.6f / 3.0f), 2.0f, {{"spectrum", 1.0}, {"radiance", 0.0}});
+    const Scene scene = load_gltf(file);
+    for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+    RenderSettings rs = settings(48, 24);
+    rs.max_depth = 2;
+    return render_passes(scene, rs, 12);
+  };
+  const PassStats a = render(true), b = render(false);
+  const float d = 3.0f, yfov = 2.0f * std::atan(0.6f / 3.0f);
+  const int W = 48, H = 24;
+  std::vector<double> ya[3], yb[3];  // the floor, the left and the right half of the seen emitter
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const glm::vec2 p = plane_point(px, py, W, H, d, yfov), q = plane_point(px + 1, py + 1, W, H, d, yfov);
+      const glm::vec2 lo = glm::min(p, q), hi = glm::max(p, q);
+      int r = -1;
+      if (lo.x > -0.95f && hi.x < -0.05f && lo.y > -0.45f && hi.y < 0.45f) r = 0;
+      else if (lo.x > 0.22f && hi.x < 0.58f && lo.y > -0.18f && hi.y < 0.18f) r = 1;
+      else if (lo.x > 0.62f && hi.x < 0.98f && lo.y > -0.18f && hi.y < 0.18f) r = 2;
+      if (r < 0) continue;
+      ya[r].push_back(a.xyz_mean[(py * W + px) * 3 + 1]);
+      yb[r].push_back(b.xyz_mean[(py * W + px) * 3 + 1]);
+    }
+  for (int r = 0; r < 3; ++r) {
+    const RegionEstimate ea = region_estimate(ya[r]), eb = region_estimate(yb[r]);
+    ASSERT_GT(ea.n, 8u) << "region " << r;
+    if (r != 1) ASSERT_GT(eb.mean, 0.01) << "region " << r;
+    EXPECT_NEAR(ea.mean, eb.mean, 3 * std::sqrt(ea.se * ea.se + eb.se * eb.se) + 1e-6) << "region " << r;
+  }
+}
+
 }  // namespace
 }  // namespace stokes

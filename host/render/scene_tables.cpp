@@ -44,6 +44,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     DeviceMaterial d{};
     d.reflectance = d.eta = d.k = d.emission = SPECTRUM_NONE;
     d.base_texture = t.textures.material_texture[t.materials.size()];
+    d.emission_texture = t.textures.material_emission[t.materials.size()];
     d.alpha = (float)m.base_color_factor[3];
     d.alpha_cutoff = (float)m.alpha_cutoff;
     if (m.alpha_mask) {
@@ -121,6 +122,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     DeviceMaterial d{};
     d.reflectance = d.eta = d.k = d.emission = SPECTRUM_NONE;
     d.base_texture = -1;
+    d.emission_texture = -1;
     d.type = MATERIAL_POLARIZER + ((uint32_t)f.type - (uint32_t)MaterialType::kPolarizer);
     d.reflectance = add_spectrum(t.spectra, f.transmittance);
     d.extinction = (float)f.extinction_ratio;
@@ -159,9 +161,11 @@ SceneTables build_scene_tables(const Scene& scene) {
     l.prim = (int)i;
     l.flags = m.two_sided ? MATERIAL_FLAG_TWO_SIDED : 0u;
     l.area = (float)area;
+    l.texture = t.materials[tri.material].emission_texture;
     t.prim_light[i] = (int)t.lights.size();
     t.lights.push_back(l);
-    power.push_back(kPi * area * table_integral(t.spectra, l.spectrum) * (m.two_sided ? 2.0 : 1.0));
+    power.push_back(kPi * area * table_integral(t.spectra, l.spectrum) * (m.two_sided ? 2.0 : 1.0) *
+                    (l.texture >= 0 ? emission_texture_mean(scene, tri) : 1.0));
   }
   for (const PunctualLight& p : scene.lights) {
     DeviceLight l{};

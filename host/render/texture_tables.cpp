@@ -1,6 +1,8 @@
 #include "render/texture_tables.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <climits>
 #include <map>
 #include <tuple>
@@ -157,6 +159,42 @@ TextureTables build_texture_tables(const Scene& scene) {
     t.records.push_back(d);
     t.uses.push_back({m.base_color_texture, name});
   }
+  // emissiveTexture: a level-0 block of the texels' uplift (factor 1: the emission spectrum
+  // holds emissiveFactor), one per texture, and a record per emissive material
+  t.material_emission.assign(scene.materials.size(), -1);
+  std::map<int, int> emission_blocks;
+  for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& m = scene.materials[mi];
+    if (!m.emissive || m.emissive_texture < 0 || size_t(m.emissive_texture) >= scene.textures.size()) continue;
+    const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
+    const Texture& tex = scene.textures[size_t(m.emissive_texture)];
+    const size_t n = size_t(tex.width) * size_t(tex.height);
+    if (tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < n * 4 || t.texels.size() / 4 + n > size_t(INT_MAX)) {
+      t.warnings.push_back("texture '" + tex.name + "': the emissive texture of material '" + name +
+                           "' is not rendered (it emits its emissiveFactor only)");
+      continue;
+    }
+    auto it = emission_blocks.find(m.emissive_texture);
+    if (it == emission_blocks.end()) {
+      const size_t at = t.texels.size();
+      t.texels.resize(at + n * 4);
+      uplift_block(std::vector<float>(tex.rgba.begin(), tex.rgba.begin() + std::ptrdiff_t(n * 4)), &t.texels[at]);
+      it = emission_blocks.emplace(m.emissive_texture, int(at / 4)).first;
+    }
+    const TextureSampling& ts = m.emissive_sampling;
+    DeviceTexture d{};
+    d.offset = it->second;
+    d.width = tex.width;
+    d.height = tex.height;
+    d.texcoord = ts.texcoord == 1 && scene.texcoords1.size() >= scene.positions.size() ? 1 : 0;
+    d.wrap_s = wrap_id(ts.wrap_s);
+    d.wrap_t = wrap_id(ts.wrap_t);
+    d.flags = ts.nearest ? TEXTURE_FLAG_NEAREST : 0u;  // level 0 only
+    for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+    t.material_emission[mi] = int(t.records.size());
+    t.records.push_back(d);
+    t.uses.push_back({m.emissive_texture, name});
+  }
   // COLOR_0: every vertex's colour uplifted (exactly for at most 1024 distinct colours)
   if (!scene.colors.empty()) {
     std::vector<float> rgba(scene.positions.size() * 4, 1.0f);
@@ -192,6 +230,41 @@ TextureTables build_texture_tables(const Scene& scene) {
                          " its base colour texture with TEXCOORD_0");
   t.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return t;
+}
+
+double emission_texture_mean(const Scene& scene, const Triangle& tri) {
+  if (tri.material >= scene.materials.size()) return 1.0;
+  const Material& m = scene.materials[tri.material];
+  if (m.emissive_texture < 0 || size_t(m.emissive_texture) >= scene.textures.size()) return 1.0;
+  const Texture& tex = scene.textures[size_t(m.emissive_texture)];
+  if (tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < size_t(tex.width) * size_t(tex.height) * 4) return 1.0;
+  const TextureSampling& ts = m.emissive_sampling;
+  const std::vector<glm::vec2>& tc =
+      ts.texcoord == 1 && scene.texcoords1.size() >= scene.positions.size() ? scene.texcoords1 : scene.texcoords;
+  if (tc.size() < scene.positions.size()) return 1.0;
+  auto wrap = [](double u, TextureWrap w, int n) {
+    int i = int(std::floor(std::isfinite(u) ? std::clamp(u, -1e6, 1e6) * n : 0.0));
+    if (w == TextureWrap::kClampToEdge) return std::clamp(i, 0, n - 1);
+    if (w == TextureWrap::kMirroredRepeat) {
+      i = ((i % (2 * n)) + 2 * n) % (2 * n);
+      return i < n ? i : 2 * n - 1 - i;
+    }
+    return ((i % n) + n) % n;
+  };
+  constexpr int kGrid = 16;
+  double sum = 0.0;
+  for (int a = 0; a < kGrid; ++a)
+    for (int b = 0; b < kGrid; ++b) {  // stratified barycentrics (sampling.h's sample_triangle)
+      const double su = std::sqrt((a + 0.5) / kGrid), b0 = 1.0 - su, b1 = (b + 0.5) / kGrid * su, b2 = 1.0 - b0 - b1;
+      const glm::vec2 uv = float(b0) * tc[tri.v[0]] + float(b1) * tc[tri.v[1]] + float(b2) * tc[tri.v[2]];
+      const std::array<float, 6>& t = ts.transform;
+      const int x = wrap(t[0] * uv.x + t[1] * uv.y + t[2], ts.wrap_s, tex.width);
+      const int y = wrap(t[3] * uv.x + t[4] * uv.y + t[5], ts.wrap_t, tex.height);
+      const float* c = &tex.rgba[(size_t(y) * size_t(tex.width) + size_t(x)) * 4];
+      sum += 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    }
+  // a small floor: a triangle whose texels the grid misses is still chosen sometimes
+  return std::max(sum / (kGrid * kGrid), 1e-3);
 }
 
 }  // namespace stokes

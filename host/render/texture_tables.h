@@ -15,6 +15,7 @@ struct TextureTables {
   std::vector<DeviceTexture> records;
   std::vector<float> texels;           // 4 floats per texel
   std::vector<int> material_texture;   // per material: its record, -1 for none
+  std::vector<int> material_emission;  // per material: its emissiveTexture's record (level 0), -1 for none
   // per record, for reports: the scene texture and the material it was made for
   struct Use {
     int texture = -1;
@@ -32,5 +33,10 @@ struct TextureTables {
 };
 
 TextureTables build_texture_tables(const Scene& scene);
+
+// The mean over triangle `tri` of its material's emissive texture (the linear luminance of
+// the texels a grid of 16 x 16 points reads, NEAREST, at level 0), for the light's power;
+// 1 without an emissive texture.
+double emission_texture_mean(const Scene& scene, const Triangle& tri);
 
 }  // namespace stokes

@@ -941,7 +941,10 @@ class Loader {
     if (pbr.metallicRoughnessTexture.index >= 0) ignored.push_back("metallicRoughnessTexture");
     if (gm.normalTexture.index >= 0) ignored.push_back("normalTexture");
     if (gm.occlusionTexture.index >= 0) ignored.push_back("occlusionTexture");
-    if (gm.emissiveTexture.index >= 0) ignored.push_back("emissiveTexture");
+    if (gm.emissiveTexture.index >= 0) {
+      m.emissive_texture = texture_for(gm.emissiveTexture.index, ctx.object, "emissiveTexture");
+      m.emissive_sampling = texture_sampling(gm.emissiveTexture, "emissiveTexture", ctx);
+    }
     if (!ignored.empty()) {
       std::string list;
       for (const auto& s : ignored) list += (list.empty() ? "" : ", ") + s;
@@ -1039,13 +1042,13 @@ class Loader {
     return ts;
   }
 
-  int texture_for(int texture_index, const std::string& owner) {
+  int texture_for(int texture_index, const std::string& owner, const std::string& field = "baseColorTexture") {
     if (texture_index < 0 || size_t(texture_index) >= model_.textures.size())
-      fail(owner + ": baseColorTexture.index " + std::to_string(texture_index) + " is out of range (" +
+      fail(owner + ": " + field + ".index " + std::to_string(texture_index) + " is out of range (" +
            std::to_string(model_.textures.size()) + " textures)");
     const int source = model_.textures[size_t(texture_index)].source;
     if (source < 0 || size_t(source) >= model_.images.size())
-      fail(owner + ": baseColorTexture: texture " + std::to_string(texture_index) + " has no image source");
+      fail(owner + ": " + field + ": texture " + std::to_string(texture_index) + " has no image source");
     auto cached = image_to_texture_.find(source);
     if (cached != image_to_texture_.end()) return cached->second;
     const tg::Image& img = model_.images[size_t(source)];
@@ -1053,7 +1056,7 @@ class Loader {
     if (img.width <= 0 || img.height <= 0 || img.component < 1 || img.component > 4 ||
         (img.bits != 8 && img.bits != 16) ||
         img.image.size() < size_t(img.width) * size_t(img.height) * size_t(img.component) * bytes) {
-      fail(owner + ": baseColorTexture: " + image_label(source) +
+      fail(owner + ": " + field + ": " + image_label(source) +
            " could not be loaded or decoded (8- or 16-bit PNG/JPEG/BMP/... that stb_image reads)");
     }
     Texture t;

@@ -88,6 +88,8 @@ struct Material {
   // with emission. Spectral radiance in W·m⁻²·sr⁻¹·nm⁻¹, already multiplied by `radiance`.
   Spectrum emission = Spectrum::constant(0.0);
   bool emissive = false;   // true when emission is not identically zero
+  int emissive_texture = -1;  // glTF emissiveTexture: index into Scene::textures, multiplies emission; -1: none
+  TextureSampling emissive_sampling;  // how emissive_texture is read
   bool two_sided = false;  // emit from both faces (default: front face, CCW winding)
 
   // sheets (polarizer, retarder, rotator, filter)

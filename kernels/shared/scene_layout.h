@@ -81,7 +81,8 @@ typedef struct {
   int base_texture;   /* its DeviceTexture, -1: none (the reflectance spectrum row applies) */
   float alpha_cutoff; /* MATERIAL_FLAG_ALPHA_MASK: cut out where alpha < alpha_cutoff */
   float alpha;        /* the alpha without a texture (baseColorFactor's) */
-  float pad_tex;
+  int emission_texture; /* emissiveTexture's DeviceTexture (level 0 only; its texels' spectra
+                           multiply the emission per lane, kernels/texture.h), -1: none */
 } DeviceMaterial; /* 36 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
@@ -106,7 +107,7 @@ typedef struct {
   float cos_outer;
   float pmf;          /* probability of choosing it (∝ power) */
   float cdf;          /* Σ pmf of the lights before it */
-  float pad;
+  int texture;        /* LIGHT_TRIANGLE: its material's emission_texture, -1: none */
 } DeviceLight; /* 16 × 4 bytes */
 
 /* A texture as a material reads it (kernels/texture.h): a block of width × height texels of

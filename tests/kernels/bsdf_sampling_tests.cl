@@ -252,7 +252,7 @@ kernel void light_samples(global const DeviceLight* lights, uint count, global c
   const int chosen = light_choose(lights, count, u0);
   o[0] = (float)chosen;
   LightSample ls;
-  const int ok = light_sample(lights, count, spectra, positions, triangles, p.xyz, lambda, u0, u1, u2, &ls);
+  const int ok = light_sample(lights, count, spectra, positions, triangles, p.xyz, lambda, u0, u1, u2, &ls, 0, 0, 0, 0);
   o[1] = (float)ok;
   if (!ok) return;
   o[2] = (float)ls.delta;

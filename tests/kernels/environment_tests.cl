@@ -18,7 +18,7 @@ kernel void environment_light_samples(global const DeviceLight* lights, uint cou
   global float* o = out + 8 * (size_t)i;
   for (int q = 0; q < 8; ++q) o[q] = 0.0f;
   LightSample ls;
-  const int ok = light_sample(lights, count, spectra, 0, 0, (float3)(0.0f), lambda, u0, u1, u2, &ls);
+  const int ok = light_sample(lights, count, spectra, 0, 0, (float3)(0.0f), lambda, u0, u1, u2, &ls, 0, 0, 0, 0);
   o[0] = (float)ok;
   if (!ok) return;
   o[1] = ls.pdf;
