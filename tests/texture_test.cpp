@@ -45,6 +45,10 @@ struct Quad {
   std::array<glm::vec2, 4> uv;
   std::vector<glm::vec2> uv1;
   json material;
+  // COLOR_0 if any: 3 or 4 components per corner (color_components), written as float
+  // (5126) or normalized unsigned byte (5121) / short (5123), color_type
+  std::vector<float> color;
+  int color_components = 0, color_type = 5126;
 };
 
 // The quad [xl, xr] × [yb, yt] of the plane z = 0, facing +z, its texture coordinates from
@@ -101,6 +105,21 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
     attrs["NORMAL"] = add_view(nrm, sizeof nrm, 4, "VEC3", 5126);
     attrs["TEXCOORD_0"] = add_view(uv, sizeof uv, 4, "VEC2", 5126);
     if (!q.uv1.empty()) attrs["TEXCOORD_1"] = add_view(uv1, sizeof uv1, 4, "VEC2", 5126);
+    if (q.color_components > 0) {
+      const char* type = q.color_components == 3 ? "VEC3" : "VEC4";
+      if (q.color_type == 5126) {
+        attrs["COLOR_0"] = add_view(q.color.data(), q.color.size() * sizeof(float), 4, type, 5126);
+      } else if (q.color_type == 5121) {
+        std::vector<unsigned char> c;
+        for (float f : q.color) c.push_back((unsigned char)std::lround(f * 255.0f));
+        attrs["COLOR_0"] = add_view(c.data(), c.size(), 4, type, 5121);
+      } else {
+        std::vector<uint16_t> c;
+        for (float f : q.color) c.push_back((uint16_t)std::lround(f * 65535.0f));
+        attrs["COLOR_0"] = add_view(c.data(), c.size() * 2, 4, type, 5123);
+      }
+      accessors.back()["normalized"] = q.color_type != 5126;
+    }
     const int ind = add_view(idx, sizeof idx, 6, "SCALAR", 5123);
     materials.push_back(q.material);
     meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
@@ -453,6 +472,158 @@ TEST(TextureMinification, AFineCheckerFarAwayIsItsMeanInEveryPixel) {
   EXPECT_NEAR(flat.mean, 0.5, 3 * flat.se + 1e-6) << "se " << flat.se;
   // level 0 read at each sample: rms 0.095 against the flat plane's 0.030
   EXPECT_LT(checker_rms, 1.25 * flat_rms) << "flat plane's rms " << flat_rms;
+}
+
+// ---- vertex colours (COLOR_0) ------------------------------------------------------------------
+
+// The loader reads COLOR_0 as float VEC3 and as normalized unsigned byte VEC4 and unsigned
+// short VEC3 (white for the vertices of a primitive without it), and the device tables hold
+// each vertex's uplift: a white vertex's spectrum is 1, a coloured one's its colour's.
+TEST(VertexColour, LoaderReadsFloatAndNormalizedIntegerForms) {
+  const fs::path dir = temp_dir() / "colour_loader";
+  fs::create_directories(dir);
+  const json grey = {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}}}};
+  std::vector<Quad> quads;
+  for (int q = 0; q < 4; ++q) quads.push_back(plane_quad(3.0f * q, 3.0f * q + 2, 0, 2, 0, 1, grey));
+  quads[0].color = {0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f, 0.2f, 0.4f, 0.6f};
+  quads[0].color_components = 3;
+  for (int k = 0; k < 4; ++k) quads[1].color.insert(quads[1].color.end(), {51 / 255.0f, 1.0f, 0.0f, 0.5f});
+  quads[1].color_components = 4;
+  quads[1].color_type = 5121;
+  for (int k = 0; k < 4; ++k) quads[2].color.insert(quads[2].color.end(), {0.25f, 0.5f, 0.75f});
+  quads[2].color_components = 3;
+  quads[2].color_type = 5123;
+  // quads[3]: no COLOR_0
+  const fs::path file = write_scene(dir, quads, json::array(), json::array(), json::array(), 5.0f, 1.0f, 1.0f,
+                                    {{"spectrum", 1.0}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  ASSERT_EQ(scene.colors.size(), scene.positions.size());
+  ASSERT_EQ(scene.positions.size(), 16u);
+  const glm::vec4 want[4] = {{0.2f, 0.4f, 0.6f, 1.0f}, {0.2f, 1.0f, 0.0f, 0.5f}, {0.25f, 0.5f, 0.75f, 1.0f}, {1, 1, 1, 1}};
+  for (size_t v = 0; v < 16; ++v)
+    for (int c = 0; c < 4; ++c)
+      EXPECT_NEAR(scene.colors[v][c], want[v / 4][c], c == 3 && v / 4 == 1 ? 1.0 / 255 : 1e-4) << "vertex " << v << " component " << c;
+  const SceneTables tables = build_scene_tables(scene);
+  const std::vector<float>& vc = tables.textures.vertex_colors;
+  ASSERT_EQ(vc.size(), 16u * 4);
+  for (size_t v = 0; v < 16; ++v) {
+    const SigmoidPolynomial p{vc[v * 4], vc[v * 4 + 1], vc[v * 4 + 2]};
+    const SigmoidPolynomial exact = fit_sigmoid_polynomial({want[v / 4].x, want[v / 4].y, want[v / 4].z});
+    for (double l = 400; l <= 700; l += 50) EXPECT_NEAR(p(l), exact(l), 1e-5) << "vertex " << v << " at " << l << " nm";
+  }
+  // a scene without COLOR_0 has no vertex colours
+  const Scene plain = load_gltf(write_scene(dir, {quads[3]}, json::array(), json::array(), json::array(), 5.0f, 1.0f, 1.0f,
+                                            {{"spectrum", 1.0}, {"radiance", 1.0}}));
+  EXPECT_TRUE(plain.colors.empty());
+  EXPECT_TRUE(build_scene_tables(plain).textures.vertex_colors.empty());
+}
+
+// Two planes side by side under a uniform D65 environment: the left white (baseColorFactor
+// 1) with COLOR_0 one colour at all four vertices, the right untextured with that colour
+// as its baseColorFactor. Both reflect the same luminance and colour, within 3 standard
+// errors.
+TEST(VertexColour, AConstantVertexColourRendersAsTheSameBaseColourFactor) {
+  const fs::path dir = temp_dir() / "colour_render";
+  fs::create_directories(dir);
+  const float rgb[3] = {0.7f, 0.25f, 0.1f};
+  const json white = {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}}}};
+  const json factor = {{"pbrMetallicRoughness", {{"baseColorFactor", {rgb[0], rgb[1], rgb[2], 1.0}}, {"metallicFactor", 0.0}}}};
+  std::vector<Quad> quads = {plane_quad(-2.1f, -0.1f, -1, 1, 0, 1, white), plane_quad(0.1f, 2.1f, -1, 1, 0, 1, factor)};
+  for (int k = 0; k < 4; ++k) quads[0].color.insert(quads[0].color.end(), {rgb[0], rgb[1], rgb[2], 1.0f});
+  quads[0].color_components = 4;
+  const float d = 4.0f, yfov = 2.0f * std::atan(1.1f / 4.0f);
+  const int W = 64, H = 32;
+  const fs::path file = write_scene(dir, quads, json::array(), json::array(), json::array(), d, yfov, 2.0f,
+                                    {{"spectrum", "D65"}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  const PassStats st = render_passes(scene, settings(W, H), 16);
+  std::vector<double> left[3], right[3];
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const glm::vec2 a = plane_point(px, py, W, H, d, yfov), b = plane_point(px + 1, py + 1, W, H, d, yfov);
+      const float lo_x = std::min(a.x, b.x), hi_x = std::max(a.x, b.x), lo_y = std::min(a.y, b.y), hi_y = std::max(a.y, b.y);
+      if (lo_y < -0.95f || hi_y > 0.95f) continue;
+      std::vector<double>* side = lo_x > -2.05f && hi_x < -0.15f ? left : lo_x > 0.15f && hi_x < 2.05f ? right : nullptr;
+      if (!side) continue;
+      for (int c = 0; c < 3; ++c) side[c].push_back(st.xyz_mean[(py * W + px) * 3 + c]);
+    }
+  for (int c = 0; c < 3; ++c) {
+    const RegionEstimate l = region_estimate(left[c]), r = region_estimate(right[c]);
+    ASSERT_GT(l.n, 100u);
+    ASSERT_GT(r.n, 100u);
+    ASSERT_GT(r.mean, 0.01);
+    EXPECT_NEAR(l.mean, r.mean, 3 * std::sqrt(l.se * l.se + r.se * r.se)) << "XYZ component " << c;
+  }
+}
+
+// ---- emissive textures ------------------------------------------------------------------------
+
+// Under a black environment, a grey floor beside an emitter (seen by the camera, in the
+// floor's plane: it does not light it) and lit by a second, unseen emitter above it, facing
+// down. Scene A: both emitters are 2 x 1 quads with an emissive texture black in their
+// left half and white in their right (NEAREST) times emissiveFactor; scene B: only the
+// right halves, untextured, with the same factor. Both images agree, pixel region by region
+// (the floor, the left and the right half of the seen emitter), within 3 standard errors:
+// the texture is read where the camera sees the emitter, where light sampling picks a point
+// on it (the floor's direct light) and in the light's power.
+TEST(TextureEmissive, AHalfBlackEmissiveTextureLightsAsTheWhiteHalfAlone) {
+  const fs::path dir = temp_dir() / "emissive";
+  fs::create_directories(dir);
+  write_png(dir / "half.png", 2, 1, {0, 0, 0, 255, 255, 255});
+  const json floor = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}}}};
+  auto emitter = [](bool textured) {
+    json m = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.0, 0.0, 0.0, 1.0}}, {"metallicFactor", 0.0}}},
+              {"emissiveFactor", {1.0, 0.9, 0.7}}};
+    if (textured) m["emissiveTexture"] = {{"index", 0}};
+    return m;
+  };
+  // the unseen emitter at z = 1.5 over x in [-3, -1] (left) and [-2, -1] (right half), facing -z
+  auto overhead = [&](float xl, bool textured) {
+    Quad q;
+    q.p = {glm::vec3(xl, -1, 1.5f), glm::vec3(xl, 1, 1.5f), glm::vec3(-1, 1, 1.5f), glm::vec3(-1, -1, 1.5f)};
+    const float u0 = textured ? 0.0f : 0.5f;
+    q.uv = {glm::vec2(u0, 1), glm::vec2(u0, 0), glm::vec2(1, 0), glm::vec2(1, 1)};
+    q.material = emitter(textured);
+    return q;
+  };
+  auto render = [&](bool textured) {
+    const std::vector<Quad> quads = {plane_quad(-1, 0, -0.5f, 0.5f, 0, 1, floor),
+                                     plane_quad(textured ? 0.2f : 0.6f, 1.0f, -0.2f, 0.2f, textured ? 0.0f : 0.5f, 1, emitter(textured)),
+                                     overhead(textured ? -3.0f : -2.0f, textured)};
+    const fs::path file = write_scene(dir, quads, json::array({{{"uri", "half.png"}}}),
+                                      json::array({{{"source", 0}, {"sampler", 0}}}),
+                                      json::array({{{"magFilter", 9728}, {"minFilter", 9728}}}), 3.0f,
+                                      2.0f * std::atan(0.6f / 3.0f), 2.0f, {{"spectrum", 1.0}, {"radiance", 0.0}});
+    const Scene scene = load_gltf(file);
+    for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+    RenderSettings rs = settings(48, 24);
+    rs.max_depth = 2;
+    return render_passes(scene, rs, 12);
+  };
+  const PassStats a = render(true), b = render(false);
+  const float d = 3.0f, yfov = 2.0f * std::atan(0.6f / 3.0f);
+  const int W = 48, H = 24;
+  std::vector<double> ya[3], yb[3];  // the floor, the left and the right half of the seen emitter
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const glm::vec2 p = plane_point(px, py, W, H, d, yfov), q = plane_point(px + 1, py + 1, W, H, d, yfov);
+      const glm::vec2 lo = glm::min(p, q), hi = glm::max(p, q);
+      int r = -1;
+      if (lo.x > -0.95f && hi.x < -0.05f && lo.y > -0.45f && hi.y < 0.45f) r = 0;
+      else if (lo.x > 0.22f && hi.x < 0.58f && lo.y > -0.18f && hi.y < 0.18f) r = 1;
+      else if (lo.x > 0.62f && hi.x < 0.98f && lo.y > -0.18f && hi.y < 0.18f) r = 2;
+      if (r < 0) continue;
+      ya[r].push_back(a.xyz_mean[(py * W + px) * 3 + 1]);
+      yb[r].push_back(b.xyz_mean[(py * W + px) * 3 + 1]);
+    }
+  for (int r = 0; r < 3; ++r) {
+    const RegionEstimate ea = region_estimate(ya[r]), eb = region_estimate(yb[r]);
+    ASSERT_GT(ea.n, 8u) << "region " << r;
+    if (r != 1) ASSERT_GT(eb.mean, 0.01) << "region " << r;
+    EXPECT_NEAR(ea.mean, eb.mean, 3 * std::sqrt(ea.se * ea.se + eb.se * eb.se) + 1e-6) << "region " << r;
+  }
 }
 
 }  // namespace

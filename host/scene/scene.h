@@ -88,6 +88,8 @@ struct Material {
   // with emission. Spectral radiance in W·m⁻²·sr⁻¹·nm⁻¹, already multiplied by `radiance`.
   Spectrum emission = Spectrum::constant(0.0);
   bool emissive = false;   // true when emission is not identically zero
+  int emissive_texture = -1;  // glTF emissiveTexture: index into Scene::textures, multiplies emission; -1: none
+  TextureSampling emissive_sampling;  // how emissive_texture is read
   bool two_sided = false;  // emit from both faces (default: front face, CCW winding)
 
   // sheets (polarizer, retarder, rotator, filter)
@@ -222,6 +224,7 @@ struct Scene {
   std::vector<glm::vec3> normals;    // shading normals (face normals where the file has none)
   std::vector<glm::vec2> texcoords;  // (0,0) where the file has none
   std::vector<glm::vec2> texcoords1;  // TEXCOORD_1; empty when no primitive has it, else (0,0) where none
+  std::vector<glm::vec4> colors;  // COLOR_0 (linear RGBA); empty when no primitive has it, else white where none
   std::vector<Triangle> triangles;
 
   std::vector<Material> materials;  // the last one may be the default material
