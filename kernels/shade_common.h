@@ -41,6 +41,7 @@ STOKES_INLINE void shade_point(int path, ShadePoint* out, WAVEFRONT_PARAMS) {
   s.m = materials[s.tri.w];
   s.wo_w = -ray_d[path].xyz;
   s.v = vertex_make(positions, normals, s.tri, h, s.wo_w);
+  normal_map(&s.m, s.tri, h, s.wo_w, &s.v, normals, tangents, TEXTURE_ARGS); /* texture.h */
   s.wo = to_local(&s.v, s.wo_w);
   s.stream = sample_stream(seed, path_pixel[path], path_sample[path]);
   vstoreN(vloadN(path, path_lambda), 0, s.lambda);

@@ -15,6 +15,7 @@
 
 #include "rgb_spectrum.h"
 #include "shared/scene_layout.h"
+#include "vertex.h"
 
 /* Texel index i into [0, n) by the wrap mode, for the i that texture_reduce's coordinates
  * give: in [-1, n] (repeat), [-1, 2n] (mirror), anything (clamp). No integer division. */
@@ -177,6 +178,40 @@ inline float emission_multiplier_at(const float4* tap, float lambda) {
     r += tap[k].w * (0.5f + 0.5f * x * rsqrt(1.0f + x * x));
   }
   return fmin(r, 1.0f);
+}
+
+/* A normal map (DeviceMaterial.normal_texture, level 0, tangent space) at the hit (t, b1,
+ * b2) of triangle `tri`: the shading normal v->ns becomes T x + B y + N z of the filtered
+ * texel (x, y, z), N the interpolated vertex normal, T its tangent (tangents: xyz made
+ * orthogonal to N, w the sign of B = w N × T), on the side v->ns was on; the frame follows.
+ * It falls back to the unmapped normal where the mapped one faces away from wo_w. */
+inline void normal_map(const DeviceMaterial* m, uint4 tri, float4 hit, float3 wo_w, Vertex* v,
+                       global const float4* normals, global const float4* tangents, global const float2* texcoords,
+                       global const float2* texcoords1, global const DeviceTexture* textures,
+                       global const float4* texels) {
+  if (m->normal_texture < 0) return;
+  const DeviceTexture t = textures[m->normal_texture];
+  int idx[4];
+  float w[4];
+  texture_taps(&t, tri, hit.y, hit.z, 0.0f, texcoords, texcoords1, idx, w);
+  const float3 c = w[0] * texels[idx[0]].xyz + w[1] * texels[idx[1]].xyz + w[2] * texels[idx[2]].xyz +
+                   w[3] * texels[idx[3]].xyz;
+  const float b0 = 1.0f - hit.y - hit.z;
+  float3 n = b0 * normals[tri.x].xyz + hit.y * normals[tri.y].xyz + hit.z * normals[tri.z].xyz;
+  const float4 ta = b0 * tangents[tri.x] + hit.y * tangents[tri.y] + hit.z * tangents[tri.z];
+  if (!(dot(n, n) > 1e-12f)) return;
+  n = normalize(n);
+  float3 tt = ta.xyz - dot(ta.xyz, n) * n;
+  if (!(dot(tt, tt) > 1e-12f)) return;
+  tt = normalize(tt);
+  const float3 bb = (tangents[tri.x].w < 0.0f ? -1.0f : 1.0f) * cross(n, tt);
+  float3 ns = c.x * tt + c.y * bb + c.z * n;
+  if (!(dot(ns, ns) > 1e-12f)) return;
+  ns = normalize(ns);
+  if (dot(n, v->ns) < 0.0f) ns = -ns; /* the side v->ns was turned to */
+  if (dot(ns, wo_w) <= 1e-6f) return;
+  v->ns = ns;
+  onb_from_normal(ns, &v->t, &v->b);
 }
 
 /* The arguments of vertex_colour that a wavefront kernel passes on. */

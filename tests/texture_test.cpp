@@ -49,6 +49,7 @@ struct Quad {
   // (5126) or normalized unsigned byte (5121) / short (5123), color_type
   std::vector<float> color;
   int color_components = 0, color_type = 5126;
+  std::vector<glm::vec4> tangent;  // TANGENT if any, per corner
 };
 
 // The quad [xl, xr] × [yb, yt] of the plane z = 0, facing +z, its texture coordinates from
@@ -105,6 +106,7 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
     attrs["NORMAL"] = add_view(nrm, sizeof nrm, 4, "VEC3", 5126);
     attrs["TEXCOORD_0"] = add_view(uv, sizeof uv, 4, "VEC2", 5126);
     if (!q.uv1.empty()) attrs["TEXCOORD_1"] = add_view(uv1, sizeof uv1, 4, "VEC2", 5126);
+    if (!q.tangent.empty()) attrs["TANGENT"] = add_view(q.tangent.data(), 16 * 4, 4, "VEC4", 5126);
     if (q.color_components > 0) {
       const char* type = q.color_components == 3 ? "VEC3" : "VEC4";
       if (q.color_type == 5126) {
@@ -623,6 +625,77 @@ TEST(TextureEmissive, AHalfBlackEmissiveTextureLightsAsTheWhiteHalfAlone) {
     ASSERT_GT(ea.n, 8u) << "region " << r;
     if (r != 1) ASSERT_GT(eb.mean, 0.01) << "region " << r;
     EXPECT_NEAR(ea.mean, eb.mean, 3 * std::sqrt(ea.se * ea.se + eb.se * eb.se) + 1e-6) << "region " << r;
+  }
+}
+
+// ---- normal maps -----------------------------------------------------------------------------
+
+// Three planes side by side facing +z under a black environment, lit by a tilted
+// directional light (toward L) only, direct light only: the left two with a constant normal
+// map (one texel: the tangent-space normal (0.3, 0.4, 0.866), 8-bit, scale 0.8), the first
+// with TANGENT (+x, w 1) in the file, the second with tangents generated from its texture
+// coordinates (u along +x, v down: the same frame); the third untextured. Each mapped plane
+// reflects the untextured one's radiance times the cosine law of the tilted normal,
+// n · L / (z · L), within 3 standard errors.
+TEST(TextureNormal, AConstantTiltFollowsTheCosineLawWithSuppliedAndGeneratedTangents) {
+  const fs::path dir = temp_dir() / "normal";
+  fs::create_directories(dir);
+  const unsigned char raw[3] = {(unsigned char)std::lround((0.3 * 0.5 + 0.5) * 255), (unsigned char)std::lround((0.4 * 0.5 + 0.5) * 255),
+                                (unsigned char)std::lround((0.866 * 0.5 + 0.5) * 255)};
+  write_png(dir / "tilt.png", 1, 1, {raw[0], raw[1], raw[2]});
+  const double scale = 0.8;
+  json mapped = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}}},
+                 {"normalTexture", {{"index", 0}, {"scale", scale}}}};
+  json plain = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}}}};
+  const float centres[3] = {-2.2f, 0.0f, 2.2f};
+  std::vector<Quad> quads;
+  for (int q = 0; q < 3; ++q) quads.push_back(plane_quad(centres[q] - 1, centres[q] + 1, -1, 1, 0, 1, q < 2 ? mapped : plain));
+  quads[0].tangent.assign(4, glm::vec4(1, 0, 0, 1));
+  const glm::dvec3 L = glm::normalize(glm::dvec3(0.5, 0.3, 0.81));  // toward the light
+  const float d = 5.0f, yfov = 2.0f * std::atan(1.1f / 5.0f);
+  const int W = 96, H = 32;
+  json extra = {{"KHR_lights_punctual", {{"lights", json::array({{{"type", "directional"}, {"intensity", 500.0}}})}}}};
+  fs::path file = write_scene(dir, quads, json::array({{{"uri", "tilt.png"}}}), json::array({{{"source", 0}, {"sampler", 0}}}),
+                              json::array({{{"magFilter", 9728}, {"minFilter", 9728}}}), d, yfov, 3.3f,
+                              {{"spectrum", 1.0}, {"radiance", 0.0}}, extra);
+  {  // the light's node turned so that it shines along -L: the rotation of +z onto L
+    json doc = json::parse(std::ifstream(file));
+    const glm::dvec3 axis = glm::normalize(glm::cross(glm::dvec3(0, 0, 1), L));
+    const double half = 0.5 * std::acos(L.z);
+    doc["nodes"].back()["rotation"] = {axis.x * std::sin(half), axis.y * std::sin(half), axis.z * std::sin(half), std::cos(half)};
+    std::ofstream(file) << doc.dump(1);
+  }
+  const Scene scene = load_gltf(file);
+  for (const std::string& w : scene.warnings) ADD_FAILURE() << w;
+  {  // the generated tangents of the second plane are the file's of the first: (+x, w 1)
+    const std::vector<float> tg = build_scene_tables(scene).textures.tangents;
+    ASSERT_EQ(tg.size(), scene.positions.size() * 4);
+    for (size_t v = 0; v < 8; ++v)
+      for (int c = 0; c < 4; ++c) EXPECT_NEAR(tg[v * 4 + size_t(c)], c == 0 || c == 3 ? 1.0 : 0.0, 1e-6) << "vertex " << v;
+  }
+  RenderSettings rs = settings(W, H);
+  rs.max_depth = 1;
+  const PassStats st = render_passes(scene, rs, 8);
+  std::vector<double> y[3];
+  for (int py = 0; py < H; ++py)
+    for (int px = 0; px < W; ++px) {
+      const glm::vec2 a = plane_point(px, py, W, H, d, yfov), b = plane_point(px + 1, py + 1, W, H, d, yfov);
+      const glm::vec2 lo = glm::min(a, b), hi = glm::max(a, b);
+      for (int q = 0; q < 3; ++q)
+        if (lo.x > centres[q] - 0.95f && hi.x < centres[q] + 0.95f && lo.y > -0.95f && hi.y < 0.95f)
+          y[q].push_back(st.xyz_mean[(py * W + px) * 3 + 1]);
+    }
+  glm::dvec3 n((2.0 * raw[0] / 255 - 1) * scale, (2.0 * raw[1] / 255 - 1) * scale, 2.0 * raw[2] / 255 - 1);
+  n = glm::normalize(n);
+  const double k = glm::dot(n, L) / L.z;
+  const RegionEstimate ref = region_estimate(y[2]);
+  ASSERT_GT(ref.n, 100u);
+  ASSERT_GT(ref.mean, 0.0);
+  for (int q = 0; q < 2; ++q) {
+    const RegionEstimate r = region_estimate(y[q]);
+    ASSERT_GT(r.n, 100u);
+    EXPECT_NEAR(r.mean, k * ref.mean, 3 * std::sqrt(r.se * r.se + k * k * ref.se * ref.se))
+        << (q == 0 ? "TANGENT" : "generated tangents") << ", expected ratio " << k;
   }
 }
 

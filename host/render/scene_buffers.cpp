@@ -39,6 +39,10 @@ SceneBuffers upload_scene(ComputeDevice& device, const Scene& scene, const Bvh& 
   b.fluorescence_table = device.upload(b.tables.fluorescence, "the fluorescence matrices");
   b.textures = device.upload(b.tables.textures.records, "the texture records");
   b.texels = device.upload(b.tables.textures.texels, "the texel table");
+  const std::vector<float>& tg = b.tables.textures.tangents;
+  std::vector<cl_float4> tangents(tg.empty() ? 1 : tg.size() / 4, cl_float4{{1.0f, 0.0f, 0.0f, 1.0f}});
+  for (size_t i = 0; i < tg.size() / 4; ++i) tangents[i] = {{tg[i * 4], tg[i * 4 + 1], tg[i * 4 + 2], tg[i * 4 + 3]}};
+  b.tangents = device.upload(tangents, "the tangents");
   const std::vector<float>& vc = b.tables.textures.vertex_colors;
   b.vertex_colored = vc.empty() ? 0u : 1u;
   std::vector<cl_float4> colors(vc.empty() ? 1 : vc.size() / 4, cl_float4{{0.0f, 0.0f, 0.0f, 0.0f}});

@@ -19,6 +19,7 @@ struct SceneBuffers {
   cl::Buffer normals;     // float4 per vertex (w = 0)
   cl::Buffer texcoords;   // float2 per vertex
   cl::Buffer texcoords1;  // float2 per vertex (TEXCOORD_1), one when the scene has none
+  cl::Buffer tangents;  // float4 per vertex (texture_tables.h), one when no material has a normal map
   cl::Buffer vertex_colors;  // float4 per vertex (COLOR_0's uplift, texture_tables.h), one when none
   cl_uint vertex_colored = 0;  // 1: the scene has COLOR_0
   cl::Buffer textures;    // DeviceTexture per (texture, material factor)

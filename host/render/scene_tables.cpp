@@ -45,6 +45,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.reflectance = d.eta = d.k = d.emission = SPECTRUM_NONE;
     d.base_texture = t.textures.material_texture[t.materials.size()];
     d.emission_texture = t.textures.material_emission[t.materials.size()];
+    d.normal_texture = t.textures.material_normal[t.materials.size()];
     d.alpha = (float)m.base_color_factor[3];
     d.alpha_cutoff = (float)m.alpha_cutoff;
     if (m.alpha_mask) {
@@ -123,6 +124,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.reflectance = d.eta = d.k = d.emission = SPECTRUM_NONE;
     d.base_texture = -1;
     d.emission_texture = -1;
+    d.normal_texture = -1;
     d.type = MATERIAL_POLARIZER + ((uint32_t)f.type - (uint32_t)MaterialType::kPolarizer);
     d.reflectance = add_spectrum(t.spectra, f.transmittance);
     d.extinction = (float)f.extinction_ratio;

@@ -195,6 +195,89 @@ TextureTables build_texture_tables(const Scene& scene) {
     t.records.push_back(d);
     t.uses.push_back({m.emissive_texture, name});
   }
+  // normalTexture: a level-0 block of tangent-space normals per (texture, scale): the raw
+  // texel values (the image's sRGB decoding undone), 2 v - 1, x and y times the scale
+  t.material_normal.assign(scene.materials.size(), -1);
+  std::map<std::pair<int, double>, int> normal_blocks;
+  for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& m = scene.materials[mi];
+    if (m.normal_texture < 0 || size_t(m.normal_texture) >= scene.textures.size()) continue;
+    const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
+    const Texture& tex = scene.textures[size_t(m.normal_texture)];
+    const size_t n = size_t(tex.width) * size_t(tex.height);
+    if (tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < n * 4 || t.texels.size() / 4 + n > size_t(INT_MAX)) {
+      t.warnings.push_back("texture '" + tex.name + "': the normal texture of material '" + name + "' is not rendered");
+      continue;
+    }
+    const auto key = std::make_pair(m.normal_texture, m.normal_scale);
+    auto it = normal_blocks.find(key);
+    if (it == normal_blocks.end()) {
+      const size_t at = t.texels.size();
+      t.texels.resize(at + n * 4);
+      auto raw = [](float v) {  // linear -> sRGB-encoded value in [0, 1]
+        const double c = std::clamp(double(v), 0.0, 1.0);
+        return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+      };
+      for (size_t i = 0; i < n; ++i) {
+        const double x = (2.0 * raw(tex.rgba[i * 4]) - 1.0) * m.normal_scale;
+        const double y = (2.0 * raw(tex.rgba[i * 4 + 1]) - 1.0) * m.normal_scale;
+        const double z = 2.0 * raw(tex.rgba[i * 4 + 2]) - 1.0;
+        t.texels[at + i * 4] = float(x);
+        t.texels[at + i * 4 + 1] = float(y);
+        t.texels[at + i * 4 + 2] = float(z);
+        t.texels[at + i * 4 + 3] = 0.0f;
+      }
+      it = normal_blocks.emplace(key, int(at / 4)).first;
+    }
+    const TextureSampling& ts = m.normal_sampling;
+    DeviceTexture d{};
+    d.offset = it->second;
+    d.width = tex.width;
+    d.height = tex.height;
+    d.texcoord = ts.texcoord == 1 && scene.texcoords1.size() >= scene.positions.size() ? 1 : 0;
+    d.wrap_s = wrap_id(ts.wrap_s);
+    d.wrap_t = wrap_id(ts.wrap_t);
+    d.flags = ts.nearest ? TEXTURE_FLAG_NEAREST : 0u;  // level 0 only
+    for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+    t.material_normal[mi] = int(t.records.size());
+    t.records.push_back(d);
+    t.uses.push_back({m.normal_texture, name});
+  }
+  // tangents for the normal maps: the file's TANGENT, else per vertex from the texture
+  // coordinates of the normal map's set (the sum over its triangles of dp/du and -dp/dv, v
+  // downwards: +y of the map is -v), made orthogonal to the normal; not MikkTSpace
+  if (!normal_blocks.empty()) {
+    const size_t nv = scene.positions.size();
+    std::vector<glm::dvec3> su(nv, glm::dvec3(0.0)), sv(nv, glm::dvec3(0.0));
+    for (const Triangle& tr : scene.triangles) {
+      if (tr.material >= t.material_normal.size() || t.material_normal[tr.material] < 0) continue;
+      const std::vector<glm::vec2>& tc = t.records[size_t(t.material_normal[tr.material])].texcoord == 1 ? scene.texcoords1 : scene.texcoords;
+      if (tc.size() < nv) continue;
+      const glm::dvec3 p0 = scene.positions[tr.v[0]], e1 = glm::dvec3(scene.positions[tr.v[1]]) - p0, e2 = glm::dvec3(scene.positions[tr.v[2]]) - p0;
+      const glm::dvec2 t0 = tc[tr.v[0]], d1 = glm::dvec2(tc[tr.v[1]]) - t0, d2 = glm::dvec2(tc[tr.v[2]]) - t0;
+      const double det = d1.x * d2.y - d2.x * d1.y;
+      if (!(std::fabs(det) > 1e-20)) continue;
+      const glm::dvec3 dpdu = (e1 * d2.y - e2 * d1.y) / det, dpdv = (e2 * d1.x - e1 * d2.x) / det;
+      for (uint32_t v : tr.v) su[v] += dpdu, sv[v] -= dpdv;
+    }
+    t.tangents.assign(nv * 4, 0.0f);
+    for (size_t i = 0; i < nv; ++i) {
+      const glm::dvec3 nn = i < scene.normals.size() ? glm::dvec3(scene.normals[i]) : glm::dvec3(0, 0, 1);
+      glm::vec4 out(0.0f);
+      if (i < scene.tangents.size() && scene.tangents[i].w != 0.0f) {
+        out = scene.tangents[i];
+      } else {
+        glm::dvec3 tt = su[i] - nn * glm::dot(nn, su[i]);
+        if (!(glm::length(tt) > 1e-12)) {  // no texture-coordinate gradient: any tangent
+          tt = std::fabs(nn.x) < 0.9 ? glm::cross(nn, glm::dvec3(1, 0, 0)) : glm::cross(nn, glm::dvec3(0, 1, 0));
+          tt = glm::cross(tt, nn);
+        }
+        tt = glm::normalize(tt);
+        out = glm::vec4(glm::vec3(tt), glm::dot(glm::cross(nn, tt), sv[i]) < 0.0 ? -1.0f : 1.0f);
+      }
+      for (int k = 0; k < 4; ++k) t.tangents[i * 4 + size_t(k)] = out[k];
+    }
+  }
   // COLOR_0: every vertex's colour uplifted (exactly for at most 1024 distinct colours)
   if (!scene.colors.empty()) {
     std::vector<float> rgba(scene.positions.size() * 4, 1.0f);

@@ -15,6 +15,10 @@ struct TextureTables {
   std::vector<DeviceTexture> records;
   std::vector<float> texels;           // 4 floats per texel
   std::vector<int> material_texture;   // per material: its record, -1 for none
+  std::vector<int> material_normal;    // per material: its normalTexture's record (level 0), -1 for none
+  // per vertex, 4 floats (xyz, w the bitangent's sign) when a material has a normal map:
+  // TANGENT where the file gives it, else generated from the texture coordinates
+  std::vector<float> tangents;
   std::vector<int> material_emission;  // per material: its emissiveTexture's record (level 0), -1 for none
   // per record, for reports: the scene texture and the material it was made for
   struct Use {

@@ -939,7 +939,16 @@ class Loader {
     }
     std::vector<std::string> ignored;
     if (pbr.metallicRoughnessTexture.index >= 0) ignored.push_back("metallicRoughnessTexture");
-    if (gm.normalTexture.index >= 0) ignored.push_back("normalTexture");
+    if (gm.normalTexture.index >= 0) {
+      m.normal_texture = texture_for(gm.normalTexture.index, ctx.object, "normalTexture");
+      tg::TextureInfo info;
+      info.index = gm.normalTexture.index;
+      info.texCoord = gm.normalTexture.texCoord;
+      info.extensions = gm.normalTexture.extensions;
+      m.normal_sampling = texture_sampling(info, "normalTexture", ctx);
+      m.normal_scale = gm.normalTexture.scale;
+      if (!std::isfinite(m.normal_scale)) ctx.fail("normalTexture.scale", "must be finite");
+    }
     if (gm.occlusionTexture.index >= 0) ignored.push_back("occlusionTexture");
     if (gm.emissiveTexture.index >= 0) {
       m.emissive_texture = texture_for(gm.emissiveTexture.index, ctx.object, "emissiveTexture");
@@ -1484,7 +1493,7 @@ class Loader {
     const AccessorView pos =
         accessor(pos_index, label + " POSITION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
     const size_t n = pos.count;
-    std::optional<AccessorView> nrm, uv, uv1, col;
+    std::optional<AccessorView> nrm, uv, uv1, col, tan;
     if (int i = attr("NORMAL"); i >= 0) {
       nrm = accessor(i, label + " NORMAL", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
       if (nrm->count != n)
@@ -1510,6 +1519,12 @@ class Loader {
              std::to_string(n));
     }
 
+    if (int i = attr("TANGENT"); i >= 0 && attr("NORMAL") >= 0) {  // (without NORMAL: flat normals, generated tangents)
+      tan = accessor(i, label + " TANGENT", TINYGLTF_TYPE_VEC4, {TINYGLTF_COMPONENT_TYPE_FLOAT}, false);
+      if (tan->count != n)
+        fail(label + ": TANGENT has " + std::to_string(tan->count) + " elements but POSITION has " +
+             std::to_string(n));
+    }
     if (int i = attr("COLOR_0"); i >= 0) {
       // VEC3 or VEC4; float, or normalized unsigned byte / short
       const int type = i < int(model_.accessors.size()) && model_.accessors[size_t(i)].type == TINYGLTF_TYPE_VEC3
@@ -1591,6 +1606,20 @@ class Loader {
         scene_.texcoords1.push_back(uv1 ? glm::vec2(float(uv1->get(i, 0)), float(uv1->get(i, 1))) : glm::vec2(0.0f));
     };
 
+    // TANGENT: kept once any primitive has it, w = 0 (none) where none
+    if (tan && scene_.tangents.size() < scene_.positions.size())
+      scene_.tangents.resize(scene_.positions.size(), glm::vec4(0.0f));
+    auto push_tangent = [&](uint32_t i) {
+      if (scene_.tangents.empty() && !tan) return;
+      glm::vec4 t(0.0f);
+      if (tan) {
+        const glm::dvec3 d = m3 * glm::dvec3(tan->get(i, 0), tan->get(i, 1), tan->get(i, 2));
+        const double w = tan->get(i, 3) < 0.0 ? -1.0 : 1.0;
+        if (glm::length(d) > 0.0 && std::isfinite(glm::length(d)))
+          t = glm::vec4(glm::vec3(glm::normalize(d)), float(flip ? -w : w));
+      }
+      scene_.tangents.push_back(t);
+    };
     // COLOR_0: kept once any primitive has it, white where none; linear, clamped to [0, 1]
     if (col && scene_.colors.size() < scene_.positions.size())
       scene_.colors.resize(scene_.positions.size(), glm::vec4(1.0f));
@@ -1617,6 +1646,7 @@ class Loader {
         scene_.texcoords.push_back(texcoord(i));
         push_texcoord1(i);
         push_color(i);
+        push_tangent(i);
       }
       for (auto t : tris) {
         if (flip) std::swap(t[1], t[2]);
@@ -1636,6 +1666,7 @@ class Loader {
           scene_.texcoords.push_back(texcoord(t[size_t(k)]));
           push_texcoord1(t[size_t(k)]);
           push_color(t[size_t(k)]);
+          push_tangent(t[size_t(k)]);
         }
         scene_.triangles.push_back({{v0, v0 + 1, v0 + 2}, material});
       }

@@ -88,6 +88,9 @@ struct Material {
   // with emission. Spectral radiance in W·m⁻²·sr⁻¹·nm⁻¹, already multiplied by `radiance`.
   Spectrum emission = Spectrum::constant(0.0);
   bool emissive = false;   // true when emission is not identically zero
+  int normal_texture = -1;  // glTF normalTexture (tangent space): index into Scene::textures; -1: none
+  TextureSampling normal_sampling;
+  double normal_scale = 1.0;  // normalTexture.scale: multiplies the map's x and y
   int emissive_texture = -1;  // glTF emissiveTexture: index into Scene::textures, multiplies emission; -1: none
   TextureSampling emissive_sampling;  // how emissive_texture is read
   bool two_sided = false;  // emit from both faces (default: front face, CCW winding)
@@ -224,6 +227,8 @@ struct Scene {
   std::vector<glm::vec3> normals;    // shading normals (face normals where the file has none)
   std::vector<glm::vec2> texcoords;  // (0,0) where the file has none
   std::vector<glm::vec2> texcoords1;  // TEXCOORD_1; empty when no primitive has it, else (0,0) where none
+  std::vector<glm::vec4> tangents;  // TANGENT (xyz world space, w the bitangent's sign); empty when no
+                                    // primitive has it, else w = 0 where none (texture_tables.cpp generates those)
   std::vector<glm::vec4> colors;  // COLOR_0 (linear RGBA); empty when no primitive has it, else white where none
   std::vector<Triangle> triangles;
 

@@ -56,7 +56,8 @@ typedef struct {
   float sellmeier_b[3]; /* dielectric: n² = 1 + Σ B λ²/(λ² − C), λ in µm */
   float sellmeier_c[3];
   float filter_angle;  /* camera filters: axis angle from the image's horizontal, radians */
-  float pad;
+  int normal_texture;  /* normalTexture's DeviceTexture (level 0; texels (x, y, z, 0) in tangent
+                          space, scale applied: kernels/texture.h, normal_map), -1: none */
   /* sheets */
   float axis[3];           /* polarizer transmission axis / retarder fast axis, world space */
   float extinction;        /* polarizer: open/closed intensity ratio; 0 = ideal */
@@ -136,6 +137,8 @@ typedef struct {
  *   bvh_nodes, bvh_packs  the 8-wide BVH (shared/bvh_layout.h)
  *   positions, normals    float4 per vertex (w = 1, resp. 0); texcoords float2 per vertex
  *   texcoords1            TEXCOORD_1, float2 per vertex (one entry when the scene has none)
+ *   tangents              float4 per vertex (xyz, w the bitangent's sign) for normal maps (one
+ *                         entry when no material has one)
  *   vertex_colors, vertex_colored  COLOR_0: float4 (c0, c1, c2, 0) per vertex, the sigmoid-
  *                         polynomial uplift of its linear-sRGB colour (kernels/texture.h:
  *                         vertex_colour); one entry and vertex_colored 0 when the scene has none
@@ -158,6 +161,7 @@ typedef struct {
   X(normals, global const float4*)                      \
   X(texcoords, global const float2*)                    \
   X(texcoords1, global const float2*)                   \
+  X(tangents, global const float4*)                     \
   X(vertex_colors, global const float4*)                \
   X(vertex_colored, uint)                               \
   X(textures, global const DeviceTexture*)              \
