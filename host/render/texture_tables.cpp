@@ -69,6 +69,23 @@ uint32_t wrap_id(TextureWrap w) {
   }
 }
 
+// The device record of a texture block at texel `offset` read with sampler `ts`:
+// `levels` mip levels (1: level 0 only); TEXCOORD_1 only where the scene has it.
+DeviceTexture texture_record(const Texture& tex, const TextureSampling& ts, int offset, int levels,
+                             bool has_texcoord1) {
+  DeviceTexture d{};
+  d.offset = offset;
+  d.width = tex.width;
+  d.height = tex.height;
+  d.texcoord = ts.texcoord == 1 && has_texcoord1 ? 1 : 0;
+  d.wrap_s = wrap_id(ts.wrap_s);
+  d.wrap_t = wrap_id(ts.wrap_t);
+  d.flags = (ts.nearest ? TEXTURE_FLAG_NEAREST : 0u) | (uint32_t(levels - 1) << TEXTURE_LEVELS_SHIFT);
+  for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+  return d;
+}
+
+
 }  // namespace
 
 TextureTables build_texture_tables(const Scene& scene) {
@@ -142,19 +159,9 @@ TextureTables build_texture_tables(const Scene& scene) {
       }
       block_levels[offset] = levels;
     }
-    DeviceTexture d{};
-    d.offset = offset;
-    d.width = tex.width;
-    d.height = tex.height;
-    d.texcoord = ts.texcoord;
-    if (ts.texcoord == 1 && scene.texcoords1.size() < scene.positions.size()) {
-      no_texcoord1.push_back("'" + name + "'");
-      d.texcoord = 0;
-    }
-    d.wrap_s = wrap_id(ts.wrap_s);
-    d.wrap_t = wrap_id(ts.wrap_t);
-    d.flags = (ts.nearest ? TEXTURE_FLAG_NEAREST : 0u) | (uint32_t(levels - 1) << TEXTURE_LEVELS_SHIFT);
-    for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+    const bool has_texcoord1 = scene.texcoords1.size() >= scene.positions.size();
+    if (ts.texcoord == 1 && !has_texcoord1) no_texcoord1.push_back("'" + name + "'");
+    const DeviceTexture d = texture_record(tex, ts, offset, levels, has_texcoord1);
     t.material_texture[mi] = int(t.records.size());
     t.records.push_back(d);
     t.uses.push_back({m.base_color_texture, name});
@@ -181,16 +188,8 @@ TextureTables build_texture_tables(const Scene& scene) {
       uplift_block(std::vector<float>(tex.rgba.begin(), tex.rgba.begin() + std::ptrdiff_t(n * 4)), &t.texels[at]);
       it = emission_blocks.emplace(m.emissive_texture, int(at / 4)).first;
     }
-    const TextureSampling& ts = m.emissive_sampling;
-    DeviceTexture d{};
-    d.offset = it->second;
-    d.width = tex.width;
-    d.height = tex.height;
-    d.texcoord = ts.texcoord == 1 && scene.texcoords1.size() >= scene.positions.size() ? 1 : 0;
-    d.wrap_s = wrap_id(ts.wrap_s);
-    d.wrap_t = wrap_id(ts.wrap_t);
-    d.flags = ts.nearest ? TEXTURE_FLAG_NEAREST : 0u;  // level 0 only
-    for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+    const DeviceTexture d = texture_record(tex, m.emissive_sampling, it->second, /*levels=*/1,
+                                           scene.texcoords1.size() >= scene.positions.size());
     t.material_emission[mi] = int(t.records.size());
     t.records.push_back(d);
     t.uses.push_back({m.emissive_texture, name});
@@ -229,16 +228,8 @@ TextureTables build_texture_tables(const Scene& scene) {
       }
       it = normal_blocks.emplace(key, int(at / 4)).first;
     }
-    const TextureSampling& ts = m.normal_sampling;
-    DeviceTexture d{};
-    d.offset = it->second;
-    d.width = tex.width;
-    d.height = tex.height;
-    d.texcoord = ts.texcoord == 1 && scene.texcoords1.size() >= scene.positions.size() ? 1 : 0;
-    d.wrap_s = wrap_id(ts.wrap_s);
-    d.wrap_t = wrap_id(ts.wrap_t);
-    d.flags = ts.nearest ? TEXTURE_FLAG_NEAREST : 0u;  // level 0 only
-    for (int k = 0; k < 6; ++k) d.transform[k] = ts.transform[size_t(k)];
+    const DeviceTexture d = texture_record(tex, m.normal_sampling, it->second, /*levels=*/1,
+                                           scene.texcoords1.size() >= scene.positions.size());
     t.material_normal[mi] = int(t.records.size());
     t.records.push_back(d);
     t.uses.push_back({m.normal_texture, name});
