@@ -31,6 +31,7 @@ inline int plastic_pol_vertex(const int family /* MATERIAL_PLASTIC */, int path,
   rows_load(path, pool, flags, path_beta, path_row, path_frame, wo_w, row, &frame);
   float rho[STOKES_NWL];
   plastic_lanes(spectra, &sp.m, sp.lambda, rho);
+  texture_reflectance(&sp.m, sp.tri, hit[path], sp.depth, dot(wo_w, v.ng), sp.lambda, rho, TEXTURE_ARGS, TEXTURE_LOD_ARGS);
   PlasticLobes L;
   plastic_lobes(spectra, &sp.m, wo, rho, &L);
 

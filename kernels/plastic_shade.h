@@ -20,6 +20,7 @@ inline int plastic_vertex(const int family /* MATERIAL_PLASTIC */, int path, WAV
   SpectralFilter beta = filter_load(path_beta, path);
   float rho[STOKES_NWL];
   plastic_lanes(spectra, &sp.m, sp.lambda, rho);
+  texture_reflectance(&sp.m, sp.tri, hit[path], sp.depth, dot(sp.wo_w, v.ng), sp.lambda, rho, TEXTURE_ARGS, TEXTURE_LOD_ARGS);
   PlasticLobes L;
   plastic_lobes(spectra, &sp.m, wo, rho, &L);
 

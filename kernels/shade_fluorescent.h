@@ -66,6 +66,11 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
       polarised_column |= c > 0 && a[c][k] != 0.0f;
     }
   }
+  /* a reflectance_texture scales the elastic reflectance (texture.h); the lobe choice below
+   * stays the untextured one's, the elastic weight divides by it */
+  if (m->reflectance_texture >= 0)
+    texture_lanes(m->reflectance_texture, 1, tri, hit[path], depth, dot(sp.wo_w, v.ng), lambda, r, TEXTURE_ARGS,
+                  TEXTURE_LOD_ARGS);
   const SampleStream stream = sp.stream;
 
   /* the light-side batch and the crosstalk to the current lanes */

@@ -4,8 +4,11 @@
  * (barycentric, then KHR_texture_transform, then the sampler's wrap modes and filter) and
  * evaluates the sigmoid-polynomial spectra (rgb_spectrum.h) of the one (NEAREST) or four
  * (bilinear) texels it reads per lane, summed by weight, so that a filtered reflectance is
- * the weighted mean of the texels' spectra and stays in [0, 1]. Untextured materials pay
- * one branch in the diffuse families only.
+ * the weighted mean of the texels' spectra and stays in [0, 1]. A STOKES_material
+ * reflectance_texture (DeviceMaterial.reflectance_texture) multiplies the material's
+ * reflectance spectrum by those spectra instead, in the diffuse and plastic vertices (after
+ * plastic_lanes) and, for the elastic reflectance only, the fluorescent one. Untextured
+ * materials pay a branch in those families only.
  *
  * glTF's texture coordinates: (0, 0) is the top-left corner of the image, u to the right,
  * v down; texel (x, y) covers [x, x + 1) / width × [y, y + 1) / height, its centre at
@@ -117,16 +120,15 @@ inline void texture_taps(const DeviceTexture* t, uint4 tri, float b1, float b2, 
   w[3] = ax * ay;
 }
 
-/* A textured diffuse material's reflectance per lane at the hit (t, b1, b2, prim) of
- * triangle `tri`, into pa (which holds the untextured one from material_lanes); nothing for
- * an untextured material. */
-inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, uint depth, float cosv,
-                                const float* lambda, float* pa, global const float2* texcoords,
-                                global const float2* texcoords1, global const DeviceTexture* textures,
-                                global const float4* texels, global const float4* positions, float4 cam_up,
-                                uint height) {
-  if (m->base_texture < 0) return;
-  const DeviceTexture t = textures[m->base_texture];
+/* Texture record ti's spectra per lane at the hit (t, b1, b2, prim) of triangle `tri`, into
+ * pa: the filtered texels' spectra (multiply 0: a base colour texture, which replaces the
+ * reflectance) or pa times them (multiply 1: a STOKES_material reflectance_texture, which
+ * scales the reflectance spectrum per wavelength; a white texel leaves it as it is). */
+inline void texture_lanes(int ti, int multiply, uint4 tri, float4 hit, uint depth, float cosv, const float* lambda,
+                          float* pa, global const float2* texcoords, global const float2* texcoords1,
+                          global const DeviceTexture* textures, global const float4* texels,
+                          global const float4* positions, float4 cam_up, uint height) {
+  const DeviceTexture t = textures[ti];
   const float lod = TEXTURE_LEVELS(t.flags) > 1
                         ? texture_lod(&t, tri, hit.x, cosv, depth, t.texcoord == 1 ? texcoords1 : texcoords,
                                       positions, cam_up, height)
@@ -147,7 +149,24 @@ inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, 
     }
     r = fmin(r, (floatN)(1.0f));
   }
+  if (multiply) r *= vloadN(0, pa);
   vstoreN(r, 0, pa);
+}
+
+/* A textured material's reflectance per lane at the hit (t, b1, b2, prim) of triangle `tri`,
+ * into pa (which holds the untextured one: material_lanes, plastic_lanes): a diffuse one's
+ * base colour texture replaces it, a reflectance_texture (diffuse, plastic, and fluorescent
+ * shaded as diffuse) multiplies it; nothing for an untextured material. */
+inline void texture_reflectance(const DeviceMaterial* m, uint4 tri, float4 hit, uint depth, float cosv,
+                                const float* lambda, float* pa, global const float2* texcoords,
+                                global const float2* texcoords1, global const DeviceTexture* textures,
+                                global const float4* texels, global const float4* positions, float4 cam_up,
+                                uint height) {
+  const int multiply = m->reflectance_texture >= 0;
+  const int ti = multiply ? m->reflectance_texture : m->base_texture;
+  if (ti < 0) return;
+  texture_lanes(ti, multiply, tri, hit, depth, cosv, lambda, pa, texcoords, texcoords1, textures, texels, positions,
+                cam_up, height);
 }
 
 /* An emissive texture (DeviceMaterial.emission_texture, level 0) at the hit (b1, b2) of

@@ -31,7 +31,7 @@ double table_integral(const std::vector<float>& table, int row) {
 }  // namespace
 
 SceneTables build_scene_tables(const Scene& scene) {
-  static_assert(sizeof(DeviceMaterial) == 144, "DeviceMaterial must match the kernels' layout");
+  static_assert(sizeof(DeviceMaterial) == 148, "DeviceMaterial must match the kernels' layout");
   static_assert(sizeof(DeviceLight) == 64, "DeviceLight must match the kernels' layout");
   SceneTables t;
   const CieObserver& cie = cie1931();
@@ -46,6 +46,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.base_texture = t.textures.material_texture[t.materials.size()];
     d.emission_texture = t.textures.material_emission[t.materials.size()];
     d.normal_texture = t.textures.material_normal[t.materials.size()];
+    d.reflectance_texture = t.textures.material_reflectance[t.materials.size()];
     d.alpha = (float)m.base_color_factor[3];
     d.alpha_cutoff = (float)m.alpha_cutoff;
     if (m.alpha_mask) {
@@ -125,6 +126,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.base_texture = -1;
     d.emission_texture = -1;
     d.normal_texture = -1;
+    d.reflectance_texture = -1;
     d.type = MATERIAL_POLARIZER + ((uint32_t)f.type - (uint32_t)MaterialType::kPolarizer);
     d.reflectance = add_spectrum(t.spectra, f.transmittance);
     d.extinction = (float)f.extinction_ratio;

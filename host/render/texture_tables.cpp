@@ -96,6 +96,51 @@ TextureTables build_texture_tables(const Scene& scene) {
   // (texture, factor) -> its texel block, shared by the records that differ only in sampling
   std::map<std::tuple<int, double, double, double, double>, int> blocks;
   std::map<int, int> block_levels;  // a block's mip levels (level 0 included)
+  // The block of scene texture `ti` times `factor` (linear RGBA), made on first use: its
+  // first texel, its levels in *levels; -1 when the table would exceed 2^31 texels.
+  auto mip_block = [&](int ti, const std::array<double, 4>& factor, int* levels) {
+    const Texture& tex = scene.textures[size_t(ti)];
+    const auto key = std::make_tuple(ti, factor[0], factor[1], factor[2], factor[3]);
+    if (auto it = blocks.find(key); it != blocks.end()) {
+      *levels = block_levels[it->second];
+      return it->second;
+    }
+    const size_t n = size_t(tex.width) * size_t(tex.height);
+    if (t.texels.size() / 4 + n + n / 3 + kMaxLevels > size_t(INT_MAX)) return -1;  // with its mip levels
+    const int offset = int(t.texels.size() / 4);
+    blocks[key] = offset;
+    // level 0: the texels times the factor (linear RGBA), then the mip levels, each box-
+    // filtered from the one before (2 x 2 texels, the last row or column repeated for an
+    // odd size) down to 1 x 1, all uplifted and stored one after the other
+    std::vector<float> level(tex.rgba.size());
+    for (size_t i = 0; i < n; ++i)
+      for (int k = 0; k < 4; ++k) level[i * 4 + size_t(k)] = float(double(tex.rgba[i * 4 + size_t(k)]) * factor[size_t(k)]);
+    int w = tex.width, h = tex.height;
+    *levels = 0;
+    for (;;) {
+      const size_t at = t.texels.size();
+      t.texels.resize(at + level.size());
+      uplift_block(level, &t.texels[at]);
+      ++*levels;
+      if ((w == 1 && h == 1) || *levels == kMaxLevels) break;
+      const int nw = std::max(1, w / 2), nh = std::max(1, h / 2);
+      std::vector<float> next(size_t(nw) * size_t(nh) * 4);
+      for (int y = 0; y < nh; ++y)
+        for (int x = 0; x < nw; ++x)
+          for (int k = 0; k < 4; ++k) {
+            float sum = 0.0f;
+            for (int dy = 0; dy < 2; ++dy)
+              for (int dx = 0; dx < 2; ++dx)
+                sum += level[(size_t(std::min(2 * y + dy, h - 1)) * size_t(w) + size_t(std::min(2 * x + dx, w - 1))) * 4 + size_t(k)];
+            next[(size_t(y) * size_t(nw) + size_t(x)) * 4 + size_t(k)] = 0.25f * sum;
+          }
+      level.swap(next);
+      w = nw;
+      h = nh;
+    }
+    block_levels[offset] = *levels;
+    return offset;
+  };
   std::vector<std::string> not_diffuse, no_texcoord1;
   for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
     const Material& m = scene.materials[mi];
@@ -113,51 +158,12 @@ TextureTables build_texture_tables(const Scene& scene) {
       continue;
     }
     const TextureSampling& ts = m.base_color_sampling;
-    const auto key = std::make_tuple(m.base_color_texture, m.base_color_factor[0], m.base_color_factor[1],
-                                     m.base_color_factor[2], m.base_color_factor[3]);
-    int offset, levels = 1;
-    if (auto it = blocks.find(key); it != blocks.end()) {
-      offset = it->second;
-      levels = block_levels[offset];
-    } else {
-      const size_t n = size_t(tex.width) * size_t(tex.height);
-      if (t.texels.size() / 4 + n + n / 3 + kMaxLevels > size_t(INT_MAX)) {  // with its mip levels
-        t.warnings.push_back("the texel table would exceed 2^31 texels: the base colour texture of material '" +
-                             name + "' is not rendered (it uses its baseColorFactor only)");
-        continue;
-      }
-      offset = int(t.texels.size() / 4);
-      blocks[key] = offset;
-      // level 0: the texels times the factor (linear RGBA), then the mip levels, each box-
-      // filtered from the one before (2 x 2 texels, the last row or column repeated for an
-      // odd size) down to 1 x 1, all uplifted and stored one after the other
-      std::vector<float> level(tex.rgba.size());
-      for (size_t i = 0; i < n; ++i)
-        for (int k = 0; k < 4; ++k) level[i * 4 + size_t(k)] = float(double(tex.rgba[i * 4 + size_t(k)]) * m.base_color_factor[size_t(k)]);
-      int w = tex.width, h = tex.height;
-      levels = 0;
-      for (;;) {
-        const size_t at = t.texels.size();
-        t.texels.resize(at + level.size());
-        uplift_block(level, &t.texels[at]);
-        ++levels;
-        if ((w == 1 && h == 1) || levels == kMaxLevels) break;
-        const int nw = std::max(1, w / 2), nh = std::max(1, h / 2);
-        std::vector<float> next(size_t(nw) * size_t(nh) * 4);
-        for (int y = 0; y < nh; ++y)
-          for (int x = 0; x < nw; ++x)
-            for (int k = 0; k < 4; ++k) {
-              float sum = 0.0f;
-              for (int dy = 0; dy < 2; ++dy)
-                for (int dx = 0; dx < 2; ++dx)
-                  sum += level[(size_t(std::min(2 * y + dy, h - 1)) * size_t(w) + size_t(std::min(2 * x + dx, w - 1))) * 4 + size_t(k)];
-              next[(size_t(y) * size_t(nw) + size_t(x)) * 4 + size_t(k)] = 0.25f * sum;
-            }
-        level.swap(next);
-        w = nw;
-        h = nh;
-      }
-      block_levels[offset] = levels;
+    int levels = 1;
+    const int offset = mip_block(m.base_color_texture, m.base_color_factor, &levels);
+    if (offset < 0) {
+      t.warnings.push_back("the texel table would exceed 2^31 texels: the base colour texture of material '" +
+                           name + "' is not rendered (it uses its baseColorFactor only)");
+      continue;
     }
     const bool has_texcoord1 = scene.texcoords1.size() >= scene.positions.size();
     if (ts.texcoord == 1 && !has_texcoord1) no_texcoord1.push_back("'" + name + "'");
@@ -165,6 +171,31 @@ TextureTables build_texture_tables(const Scene& scene) {
     t.material_texture[mi] = int(t.records.size());
     t.records.push_back(d);
     t.uses.push_back({m.base_color_texture, name});
+  }
+  // STOKES_material reflectance_texture: the blocks as base colour textures' (factor 1: the
+  // kernel multiplies the reflectance row's spectrum by the texels'), a record per material
+  t.material_reflectance.assign(scene.materials.size(), -1);
+  for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& m = scene.materials[mi];
+    if (m.reflectance_texture < 0 || size_t(m.reflectance_texture) >= scene.textures.size()) continue;
+    if (m.type != MaterialType::kDiffuse && m.type != MaterialType::kPlastic && m.type != MaterialType::kFluorescent)
+      continue;  // (the parser takes it for these only)
+    const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
+    const Texture& tex = scene.textures[size_t(m.reflectance_texture)];
+    int levels = 1;
+    const int offset = tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < size_t(tex.width) * size_t(tex.height) * 4
+                           ? -1
+                           : mip_block(m.reflectance_texture, {{1.0, 1.0, 1.0, 1.0}}, &levels);
+    if (offset < 0) {
+      t.warnings.push_back("texture '" + tex.name + "': the reflectance texture of material '" + name +
+                           "' is not rendered (its reflectance applies untextured)");
+      continue;
+    }
+    const bool has_texcoord1 = scene.texcoords1.size() >= scene.positions.size();
+    if (m.reflectance_sampling.texcoord == 1 && !has_texcoord1) no_texcoord1.push_back("'" + name + "'");
+    t.material_reflectance[mi] = int(t.records.size());
+    t.records.push_back(texture_record(tex, m.reflectance_sampling, offset, levels, has_texcoord1));
+    t.uses.push_back({m.reflectance_texture, name});
   }
   // emissiveTexture: a level-0 block of the texels' uplift (factor 1: the emission spectrum
   // holds emissiveFactor), one per texture, and a record per emissive material
@@ -301,7 +332,7 @@ TextureTables build_texture_tables(const Scene& scene) {
   if (!no_texcoord1.empty())
     t.warnings.push_back("no primitive has TEXCOORD_1: material" + std::string(no_texcoord1.size() > 1 ? "s " : " ") +
                          name_list(no_texcoord1) + " read" + (no_texcoord1.size() > 1 ? "" : "s") +
-                         " its base colour texture with TEXCOORD_0");
+                         " its base colour or reflectance texture with TEXCOORD_0");
   t.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return t;
 }

@@ -20,6 +20,8 @@ struct TextureTables {
   // TANGENT where the file gives it, else generated from the texture coordinates
   std::vector<float> tangents;
   std::vector<int> material_emission;  // per material: its emissiveTexture's record (level 0), -1 for none
+  // per material: its STOKES_material reflectance_texture's record (factor 1, with mip levels), -1 for none
+  std::vector<int> material_reflectance;
   // per record, for reports: the scene texture and the material it was made for
   struct Use {
     int texture = -1;

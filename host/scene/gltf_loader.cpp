@@ -902,6 +902,15 @@ class Loader {
     m.name = gm.name.empty() ? "material " + std::to_string(index) : gm.name;
 
     if (exts.contains("STOKES_material")) {
+      ctx.texture = [&](const json& info, const std::string& field, TextureSampling* sampling) {
+        tg::TextureInfo ti;  // its form checked by the parser
+        ti.index = info["index"].get<int>();
+        if (info.contains("texCoord")) ti.texCoord = info["texCoord"].get<int>();
+        if (info.contains("extensions")) ti.extensions_json_string = info["extensions"].dump();
+        const int t = texture_for(ti.index, ctx.object, field);
+        *sampling = texture_sampling(ti, field, ctx);
+        return t;
+      };
       parse_stokes_material(exts["STOKES_material"], ctx, m);
       if (const char* key = stokes_material_axis_key(exts["STOKES_material"]))
         axis_field_[index] = std::string("STOKES_material.") + key;

@@ -67,6 +67,11 @@ struct Material {
   int base_color_texture = -1;  // index into Scene::textures, multiplies reflectance; -1: none
   TextureSampling base_color_sampling;              // how base_color_texture is read
   std::array<double, 4> base_color_factor{{1.0, 1.0, 1.0, 1.0}};  // linear RGBA; the texture's multiplier
+  // STOKES_material reflectance_texture (diffuse, plastic, fluorescent): index into
+  // Scene::textures; its texels' uplifted spectra multiply `reflectance` per wavelength (of a
+  // fluorescent material only the elastic reflectance, not the re-radiation); -1: none
+  int reflectance_texture = -1;
+  TextureSampling reflectance_sampling;  // how reflectance_texture is read
   // glTF alphaMode MASK (and BLEND, rendered as MASK at 0.5): the surface is not there where
   // the base colour alpha (texture alpha × factor alpha) is below alpha_cutoff
   bool alpha_mask = false;

@@ -1,5 +1,6 @@
 #include "scene/stokes_material.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -273,10 +274,54 @@ class Params {
   std::string prefix_;
 };
 
+// A non-negative integer of a textureInfo object (an index, a texCoord).
+int texture_integer(const json& v, const JsonContext& ctx, const std::string& field) {
+  if (!v.is_number_integer()) ctx.fail(field, std::string("expected a non-negative integer, got ") + v.dump());
+  if (!v.is_number_unsigned() && v.get<long long>() < 0) ctx.fail(field, "must not be negative, got " + v.dump());
+  if (v.get<unsigned long long>() > 2147483647ull) ctx.fail(field, v.dump() + " is out of range");
+  return int(v.get<long long>());
+}
+
+// A texture parameter `key` in glTF's textureInfo form, {"index": N, "texCoord": k,
+// "extensions": {"KHR_texture_transform": {...}}}: checked here, resolved by the loader
+// (JsonContext::texture) into *texture and *sampling; nothing when the key is absent.
+void texture_param(const Params& p, const char* key, int* texture, TextureSampling* sampling) {
+  if (!p.has(key)) return;
+  const json& v = p.required(key);
+  const JsonContext& ctx = p.ctx();
+  const std::string f = p.field(key);
+  if (!v.is_object())
+    ctx.fail(f, std::string("expected a textureInfo object {\"index\": N[, \"texCoord\": k]}, got ") + v.type_name());
+  for (auto it = v.begin(); it != v.end(); ++it)
+    if (it.key() != "index" && it.key() != "texCoord" && it.key() != "extensions" && it.key() != "extras")
+      ctx.fail(f + "." + printable_token(it.key()),
+               "unknown key in a textureInfo object (known: index, texCoord, extensions, extras)");
+  if (!v.contains("index")) ctx.fail(f + ".index", "missing (the index of a glTF texture)");
+  texture_integer(v["index"], ctx, f + ".index");
+  if (v.contains("texCoord")) texture_integer(v["texCoord"], ctx, f + ".texCoord");
+  if (v.contains("extensions")) {
+    const json& e = v["extensions"];
+    if (!e.is_object()) ctx.fail(f + ".extensions", std::string("expected a JSON object, got ") + e.type_name());
+    if (e.contains("KHR_texture_transform")) {
+      const std::string tf = f + ".extensions.KHR_texture_transform";
+      const json& t = e["KHR_texture_transform"];
+      if (!t.is_object()) ctx.fail(tf, std::string("expected a JSON object, got ") + t.type_name());
+      for (const char* k : {"offset", "scale"})
+        if (t.contains(k) && number_array(t[k], ctx, tf + "." + k).size() != 2)
+          ctx.fail(tf + "." + k, "expected 2 numbers");
+      if (t.contains("rotation")) finite_number(t["rotation"], ctx, tf + ".rotation");
+      if (t.contains("texCoord")) texture_integer(t["texCoord"], ctx, tf + ".texCoord");
+    }
+  }
+  if (!ctx.texture) ctx.fail(f, "textures are not available here");
+  *texture = ctx.texture(v, f, sampling);
+}
+
 // ---- one function per material type ---------------------------------------------------------
 void parse_diffuse(const Params& p, Material& m) {
   m.type = MaterialType::kDiffuse;
   m.reflectance = p.spectrum("reflectance", SpectrumRole::kReflectance);
+  texture_param(p, "reflectance_texture", &m.reflectance_texture, &m.reflectance_sampling);
 }
 
 void parse_conductor(const Params& p, Material& m) {
@@ -518,6 +563,7 @@ void parse_fluorescent(const Params& p, Material& m) {
   for (const std::string& w : r.warnings) p.warn(parametric ? "" : "donaldson", w);
   m.reflectance = p.lookup(parametric ? "grid" : "donaldson", [&] { return r.reflectance(); });
   m.reradiation = std::make_shared<const ReradiationMatrix>(std::move(r));
+  texture_param(p, "reflectance_texture", &m.reflectance_texture, &m.reflectance_sampling);
 }
 
 // ---- plastic: a dielectric coating over a Lambertian base (kernels/plastic.h) ----------------
@@ -531,6 +577,7 @@ void parse_plastic(const Params& p, Material& m) {
   m.specular = p.number("specular", 1.0);
   if (m.specular < 0.0 || m.specular > 1.0)
     p.fail("specular", "must lie in [0, 1] (the scale of the coating's reflection), got " + fmt(m.specular));
+  texture_param(p, "reflectance_texture", &m.reflectance_texture, &m.reflectance_sampling);
 }
 
 // Fails naming `prefix.key` for the first key of `obj` besides "type" that is not in `keys`.
@@ -554,7 +601,7 @@ struct TypeEntry {
 
 const std::vector<TypeEntry>& type_table() {
   static const std::vector<TypeEntry> table = {
-      {"diffuse", {"reflectance"}, parse_diffuse},
+      {"diffuse", {"reflectance", "reflectance_texture"}, parse_diffuse},
       {"conductor", {"metal", "eta", "k", "roughness"}, parse_conductor},
       {"dielectric", {"ior", "glass", "sellmeier", "roughness"}, parse_dielectric},
       {"emitter", {"spectrum", "radiance", "two_sided"}, parse_emitter},
@@ -563,9 +610,9 @@ const std::vector<TypeEntry>& type_table() {
       {"rotator", {"angle_deg"}, parse_rotator},
       {"filter", {"transmittance"}, parse_filter},
       {"fluorescent",
-       {"donaldson", "excitation", "emission", "yield", "reflectance", "grid"},
+       {"donaldson", "excitation", "emission", "yield", "reflectance", "grid", "reflectance_texture"},
        parse_fluorescent},
-      {"plastic", {"reflectance", "ior", "roughness", "specular"}, parse_plastic},
+      {"plastic", {"reflectance", "ior", "roughness", "specular", "reflectance_texture"}, parse_plastic},
   };
   return table;
 }
@@ -659,6 +706,11 @@ void parse_stokes_material(const json& ext, const JsonContext& ctx, Material& ma
   if (!entry)
     ctx.fail(prefix + ".type",
              "unknown material type '" + printable_token(type) + "' (known: " + join(stokes_material_type_names()) + ")");
+  if (ext.contains("reflectance_texture") &&
+      std::find(entry->keys.begin(), entry->keys.end(), "reflectance_texture") == entry->keys.end())
+    ctx.fail(prefix + ".reflectance_texture", "type '" + printable_token(type) +
+                                                  "' takes no reflectance texture (reflectance_texture is a "
+                                                  "parameter of diffuse, plastic and fluorescent)");
   check_keys(ext, ctx, prefix, type, entry->keys);
   Material m;
   m.name = material.name;

@@ -7,6 +7,7 @@
 // Adding a material type: write one `void parse_<type>(const Params&, Material&)` in
 // stokes_material.cpp and add one row (name, parameter keys, function) to its table.
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -27,6 +28,11 @@ struct JsonContext {
   // Where the files that {"file": ...} and "donaldson" name are recorded
   // (Scene::input_files); nullptr: not recorded.
   std::vector<std::filesystem::path>* files = nullptr;
+  // Resolves a glTF textureInfo object (checked already: {"index": N, "texCoord": k,
+  // "extensions": {"KHR_texture_transform": ...}}) given under `field`: its Scene::textures
+  // index and how it is read, as the loader does for a core material's textures; throws
+  // InputError naming `field` (a bad index, an image that does not load). Empty: none here.
+  std::function<int(const nlohmann::json& info, const std::string& field, TextureSampling* sampling)> texture = nullptr;
   [[noreturn]] void fail(const std::string& field, const std::string& problem) const;
   // Appends "<file>: <object>: <field>: <what>" to *warnings (if set).
   void warn(const std::string& field, const std::string& what) const;

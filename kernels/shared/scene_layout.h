@@ -84,7 +84,10 @@ typedef struct {
   float alpha;        /* the alpha without a texture (baseColorFactor's) */
   int emission_texture; /* emissiveTexture's DeviceTexture (level 0 only; its texels' spectra
                            multiply the emission per lane, kernels/texture.h), -1: none */
-} DeviceMaterial; /* 36 × 4 bytes */
+  int reflectance_texture; /* STOKES_material reflectance_texture's DeviceTexture (diffuse, plastic,
+                              fluorescent: its texels' spectra multiply the reflectance row's per
+                              lane, the elastic one only for fluorescent; kernels/texture.h), -1: none */
+} DeviceMaterial; /* 37 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
 #define LIGHT_POINT 1       /* intensity W·sr⁻¹·nm⁻¹ */

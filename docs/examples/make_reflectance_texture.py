@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""Writes docs/examples/reflectance_texture.gltf: three squares facing the camera under a
+constant D65 environment, each a STOKES_material with the same reflectance_texture (a 4 x 4
+checker of white, black and grey texels, NEAREST): a spectral diffuse (the texels multiply
+its reflectance), a plastic (the black texels keep the coating's reflection) and a
+parametric fluorescent dye (the black texels keep its orange re-emission; its reflectance is
+0 in the excitation band). Everything is embedded (data: URIs), so the file is the whole
+example. Run from anywhere."""
+import base64, json, os, struct, zlib
+
+
+def png(width, height, rows):
+    """An 8-bit RGB PNG; rows: height lists of width (r, g, b)."""
+    raw = b"".join(b"\x00" + bytes(c for px in row for c in px) for row in rows)
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+def uri(mime, data):
+    return "data:" + mime + ";base64," + base64.b64encode(data).decode()
+
+
+shades = [(255, 255, 255), (0, 0, 0), (128, 128, 128)]
+checker = png(4, 4, [[shades[(x + 2 * y) % 3] for x in range(4)] for y in range(4)])
+
+# three squares in the plane z = 0, x in [-3.3, -1.3], [-1, 1], [1.3, 3.3], y in [-1, 1]
+pos, nrm, uv, idx = [], [], [], []
+for q, x0 in enumerate((-3.3, -1.0, 1.3)):
+    pos += [(x0, -1, 0), (x0 + 2, -1, 0), (x0 + 2, 1, 0), (x0, 1, 0)]
+    nrm += [(0, 0, 1)] * 4
+    uv += [(0, 1), (1, 1), (1, 0), (0, 0)]
+    idx += [4 * q + i for i in (0, 1, 2, 0, 2, 3)]
+blob = (b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *n) for n in nrm) +
+        b"".join(struct.pack("<2f", *t) for t in uv) + struct.pack("<18H", *idx))
+views = [(0, 144), (144, 144), (288, 96), (384, 36)]
+
+texture = {"index": 0}
+materials = [
+    {"name": "spectral diffuse", "extensions": {"STOKES_material": {
+        "type": "diffuse", "reflectance": {"wavelengths": [400, 500, 600, 700], "values": [0.3, 0.8, 0.4, 0.7]},
+        "reflectance_texture": texture}}},
+    {"name": "red plastic", "extensions": {"STOKES_material": {
+        "type": "plastic", "reflectance": {"rgb": [0.8, 0.1, 0.08]}, "ior": 1.5, "roughness": 0.1,
+        "reflectance_texture": texture}}},
+    {"name": "dye", "extensions": {"STOKES_material": {
+        "type": "fluorescent", "yield": 0.8,
+        "excitation": {"wavelengths": [400, 420, 480, 500], "values": [0, 1, 1, 0]},
+        "emission": {"wavelengths": [540, 570, 620, 660], "values": [0, 1, 1, 0]},
+        "reflectance": {"wavelengths": [300, 490, 500, 830], "values": [0, 0, 0.6, 0.6]},
+        "reflectance_texture": texture}}},
+]
+
+doc = {
+    "asset": {"version": "2.0", "generator": "docs/examples/make_reflectance_texture.py"},
+    "extensionsUsed": ["STOKES_material", "STOKES_environment"],
+    "scene": 0,
+    "scenes": [{"nodes": [0, 1, 2, 3]}],
+    "nodes": [{"mesh": 0}, {"mesh": 1}, {"mesh": 2}, {"camera": 0, "translation": [0, 0, 6]}],
+    "cameras": [{"type": "perspective", "perspective": {"yfov": 0.45, "aspectRatio": 3.0, "znear": 0.01}}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3 + q,
+                                "material": q}]} for q in range(3)],
+    "materials": materials,
+    "textures": [{"source": 0, "sampler": 0}],
+    "samplers": [{"magFilter": 9728, "minFilter": 9728}],
+    "images": [{"name": "checker", "uri": uri("image/png", checker)}],
+    "accessors": [
+        {"bufferView": 0, "componentType": 5126, "count": 12, "type": "VEC3", "min": [-3.3, -1, 0], "max": [3.3, 1, 0]},
+        {"bufferView": 1, "componentType": 5126, "count": 12, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5126, "count": 12, "type": "VEC2"},
+    ] + [{"bufferView": 3, "byteOffset": 12 * q, "componentType": 5123, "count": 6, "type": "SCALAR"} for q in range(3)],
+    "bufferViews": [{"buffer": 0, "byteOffset": o, "byteLength": n} for o, n in views],
+    "buffers": [{"byteLength": len(blob), "uri": uri("application/octet-stream", blob)}],
+    "extensions": {"STOKES_environment": {"spectrum": "D65", "radiance": 1.0}},
+}
+
+out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reflectance_texture.gltf")
+with open(out, "w") as f:
+    json.dump(doc, f, indent=1)
+    f.write("\n")
+print("wrote", out)
