@@ -7,6 +7,7 @@
 #include <map>
 #include <tuple>
 
+#include "scene/tangent_space.h"
 #include "spectra/colour.h"
 
 namespace stokes {
@@ -234,39 +235,24 @@ TextureTables build_texture_tables(const Scene& scene) {
     t.records.push_back(d);
     t.uses.push_back({m.normal_texture, name});
   }
-  // tangents for the normal maps: the file's TANGENT, else per vertex from the texture
-  // coordinates of the normal map's set (the sum over its triangles of dp/du and -dp/dv, v
-  // downwards: +y of the map is -v), made orthogonal to the normal; not MikkTSpace
+  // tangents for the normal maps: the file's TANGENT, else MikkTSpace's, which the loader
+  // generates (scene/tangent_space.h: add_generated_tangents, which also splits the vertices
+  // that mirrored UV islands share); for a scene that did not come through it, generated
+  // here without the split (a shared vertex keeps its unmirrored corners' tangent)
   if (!normal_blocks.empty()) {
     const size_t nv = scene.positions.size();
-    std::vector<glm::dvec3> su(nv, glm::dvec3(0.0)), sv(nv, glm::dvec3(0.0));
-    for (const Triangle& tr : scene.triangles) {
-      if (tr.material >= t.material_normal.size() || t.material_normal[tr.material] < 0) continue;
-      const std::vector<glm::vec2>& tc = t.records[size_t(t.material_normal[tr.material])].texcoord == 1 ? scene.texcoords1 : scene.texcoords;
-      if (tc.size() < nv) continue;
-      const glm::dvec3 p0 = scene.positions[tr.v[0]], e1 = glm::dvec3(scene.positions[tr.v[1]]) - p0, e2 = glm::dvec3(scene.positions[tr.v[2]]) - p0;
-      const glm::dvec2 t0 = tc[tr.v[0]], d1 = glm::dvec2(tc[tr.v[1]]) - t0, d2 = glm::dvec2(tc[tr.v[2]]) - t0;
-      const double det = d1.x * d2.y - d2.x * d1.y;
-      if (!(std::fabs(det) > 1e-20)) continue;
-      const glm::dvec3 dpdu = (e1 * d2.y - e2 * d1.y) / det, dpdv = (e2 * d1.x - e1 * d2.x) / det;
-      for (uint32_t v : tr.v) su[v] += dpdu, sv[v] -= dpdv;
-    }
     t.tangents.assign(nv * 4, 0.0f);
-    for (size_t i = 0; i < nv; ++i) {
-      const glm::dvec3 nn = i < scene.normals.size() ? glm::dvec3(scene.normals[i]) : glm::dvec3(0, 0, 1);
-      glm::vec4 out(0.0f);
-      if (i < scene.tangents.size() && scene.tangents[i].w != 0.0f) {
-        out = scene.tangents[i];
-      } else {
-        glm::dvec3 tt = su[i] - nn * glm::dot(nn, su[i]);
-        if (!(glm::length(tt) > 1e-12)) {  // no texture-coordinate gradient: any tangent
-          tt = std::fabs(nn.x) < 0.9 ? glm::cross(nn, glm::dvec3(1, 0, 0)) : glm::cross(nn, glm::dvec3(0, 1, 0));
-          tt = glm::cross(tt, nn);
-        }
-        tt = glm::normalize(tt);
-        out = glm::vec4(glm::vec3(tt), glm::dot(glm::cross(nn, tt), sv[i]) < 0.0 ? -1.0f : 1.0f);
-      }
-      for (int k = 0; k < 4; ++k) t.tangents[i * 4 + size_t(k)] = out[k];
+    for (size_t i = 0; i < nv && i < scene.tangents.size(); ++i)
+      for (int k = 0; k < 4; ++k) t.tangents[i * 4 + size_t(k)] = scene.tangents[i][k];
+    const SceneTangentInput in = scene_tangent_input(scene);
+    if (!in.triangles.empty()) {
+      std::vector<std::array<uint32_t, 3>> tris;
+      for (uint32_t i : in.triangles) tris.push_back(scene.triangles[i].v);
+      const GeneratedTangents g = generate_tangents(scene.positions.data(), scene.normals.data(), in.set->data(), nv, tris);
+      for (const auto& tr : tris)
+        for (uint32_t v : tr)
+          if (v < nv && t.tangents[v * 4 + 3] == 0.0f)
+            for (int k = 0; k < 4; ++k) t.tangents[v * 4 + size_t(k)] = g.tangents[v][k];
     }
   }
   // COLOR_0: every vertex's colour uplifted (exactly for at most 1024 distinct colours)

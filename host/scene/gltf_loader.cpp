@@ -22,6 +22,7 @@
 #include "scene/stokes_lens.h"
 #include "scene/stokes_material.h"
 #include "scene/stokes_sensor.h"
+#include "scene/tangent_space.h"
 #include "scene/tinygltf_config.h"
 #include "spectra/colour.h"
 #include "spectra/spectrum.h"
@@ -246,6 +247,7 @@ class Loader {
     convert_camera_filters();
     read_environment();
     traverse_default_scene();
+    add_generated_tangents(scene_);  // normal maps without TANGENT (scene/tangent_space.h)
     check_sheet_axes();
     choose_camera();
     return std::move(scene_);

@@ -228,7 +228,8 @@ struct Scene {
   std::vector<glm::vec2> texcoords;  // (0,0) where the file has none
   std::vector<glm::vec2> texcoords1;  // TEXCOORD_1; empty when no primitive has it, else (0,0) where none
   std::vector<glm::vec4> tangents;  // TANGENT (xyz world space, w the bitangent's sign); empty when no
-                                    // primitive has it, else w = 0 where none (texture_tables.cpp generates those)
+                                    // primitive has it and no material has a normal map, else w = 0 where none:
+                                    // the loader generates those of normal-mapped triangles (scene/tangent_space.h)
   std::vector<glm::vec4> colors;  // COLOR_0 (linear RGBA); empty when no primitive has it, else white where none
   std::vector<Triangle> triangles;
 
