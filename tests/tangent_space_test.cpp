@@ -296,8 +296,8 @@ glm::dvec3 tilt_normal(const glm::dvec3& T, const glm::dvec3& B, const glm::dvec
 
 // scene.gltf (+ scene.bin, tilt.png) in dir: the meshes (the mapped ones with the tilt's
 // normalTexture, NEAREST), a camera at (0, 0, kDistance) looking down -z, no environment and
-// a directional light shining along -kToLight.
-fs::path write_scene(const fs::path& dir, const std::vector<Mesh>& meshes) {
+// a directional light shining along -kToLight; `mesh_node` joins each mesh's node (a transform).
+fs::path write_scene(const fs::path& dir, const std::vector<Mesh>& meshes, const json& mesh_node = json::object()) {
   fs::create_directories(dir);
   EXPECT_NE(stbi_write_png((dir / "tilt.png").c_str(), 1, 1, 3, kTilt, 3), 0);
   std::vector<unsigned char> bin;
@@ -324,6 +324,7 @@ fs::path write_scene(const fs::path& dir, const std::vector<Mesh>& meshes) {
     const int ind = add(m.tris.data(), m.tris.size() * 12, m.tris.size() * 3, "SCALAR", 5125);
     gmeshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", m.mapped ? 0 : 1}}})}});
     nodes.push_back({{"mesh", gmeshes.size() - 1}});
+    nodes.back().update(mesh_node);
     roots.push_back(nodes.size() - 1);
   }
   nodes.push_back({{"camera", 0}, {"translation", {0, 0, kDistance}}});
@@ -490,6 +491,51 @@ TEST(TangentSpaceRender, SuppliedTangentsFromTheGeneratedFrameRenderAsGeneratedO
     peak = std::max(peak, a.xyz_mean[i]), diff = std::max(diff, std::fabs(a.xyz_mean[i] - b.xyz_mean[i]));
   ASSERT_GT(peak, 0.0);
   EXPECT_LE(diff, 1e-6 * peak) << "the largest difference of a pixel's XYZ, relative to the brightest";
+}
+
+// The same mesh under a node that turns, mirrors (det < 0) and scales it uniformly: the
+// tangents generated in world space are the file's object-space ones (generated on the mesh
+// as written, given as TANGENT) carried into world space, w flipped by the mirror. The UVs
+// fold inside a column of triangles (u = 0.7 |x + 0.25|), which makes half of them
+// degenerate: where their corners alone meet a vertex's orientation, they take the
+// direction of its other one, which turns with the mesh (not an arbitrary one, which does not).
+TEST(TangentSpace, WorldSpaceTangentsUnderATurnedMirroredScaledNodeAreTheObjectSpaceOnes) {
+  Mesh m;
+  const int nx = 6, ny = 3;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const float x = -1.5f + 3.0f * i / nx, y = -1.0f + 2.0f * j / ny;
+      m.p.push_back({x, y, 0.4f * std::sin(x) * std::cos(y)});
+      const glm::vec3 dx(1, 0, 0.4f * std::cos(x) * std::cos(y)), dy(0, 1, -0.4f * std::sin(x) * std::sin(y));
+      m.n.push_back(glm::normalize(glm::cross(dx, dy)));
+      m.uv.push_back({std::fabs(x + 0.25f) * 0.7f, 0.5f * (1.0f - y) + 0.1f * x * x});
+    }
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const uint32_t a = uint32_t(j * (nx + 1) + i), b = a + 1, c = a + nx + 2, d = a + nx + 1;
+      m.tris.push_back({a, b, c});
+      m.tris.push_back({a, c, d});
+    }
+  const GeneratedTangents g = generate(m);
+  ASSERT_FALSE(g.copies.empty());
+  Mesh split = m;
+  for (uint32_t v : g.copies) split.p.push_back(m.p[v]), split.n.push_back(m.n[v]), split.uv.push_back(m.uv[v]);
+  split.tris = g.triangles;
+  split.tangent = g.tangents;
+  const double c = std::cos(0.6), sn = std::sin(0.6);  // 0.6 rad about z, then x mirrored, times 1.7
+  const json node = {{"matrix", {-1.7 * c, 1.7 * sn, 0, 0, 1.7 * sn, 1.7 * c, 0, 0, 0, 0, 1.7, 0, 0.3, -0.2, 0.1, 1}}};
+  Mesh bare = split;
+  bare.tangent.clear();
+  const Scene given = load_gltf(write_scene(temp_dir() / "node_given", {split}, node));
+  const Scene generated = load_gltf(write_scene(temp_dir() / "node_generated", {bare}, node));
+  ASSERT_EQ(given.positions.size(), split.p.size());
+  ASSERT_EQ(generated.positions.size(), split.p.size());  // (already split: nothing more to split)
+  for (size_t v = 0; v < split.p.size(); ++v) {
+    const glm::vec4 a = given.tangents[v], b = generated.tangents[v];
+    EXPECT_EQ(a.w, -split.tangent[v].w) << "vertex " << v;
+    EXPECT_EQ(b.w, a.w) << "vertex " << v;
+    EXPECT_NEAR(glm::length(glm::vec3(a) - glm::vec3(b)), 0.0, 1e-5) << "vertex " << v;
+  }
 }
 
 }  // namespace

@@ -155,14 +155,19 @@ GeneratedTangents generate_tangents(const glm::vec3* positions, const glm::vec3*
       for (uint32_t& v : out.triangles[i])
         if (copy_of[v] != kNone) v = copy_of[v];
 
-  // ---- the tangents: each group's sum, orthogonal to the normal, normalised
+  // ---- the tangents: each group's sum, orthogonal to the normal, normalised; a group that
+  // has none (degenerate corners alone) takes the other orientation's at the vertex, and
+  // else any direction orthogonal to the normal
   auto group_tangent = [&](uint32_t w, int o) {
     const uint32_t r = representative[w];
     glm::dvec3 n(normals[r]);
     const double l = glm::length(n);
     n = l > 1e-12 && std::isfinite(l) ? n / l : glm::dvec3(0.0, 0.0, 1.0);
     glm::dvec3 t = sum[size_t(w) * 2 + (o < 0 ? 1 : 0)];
-    if (!project_normalise(n, &t)) t = any_orthogonal(n);
+    if (!project_normalise(n, &t)) {
+      t = sum[size_t(w) * 2 + (o < 0 ? 0 : 1)];
+      if (!project_normalise(n, &t)) t = any_orthogonal(n);
+    }
     return glm::vec4(glm::vec3(t), float(o));
   };
   out.tangents.assign(vertex_count + out.copies.size(), glm::vec4(0.0f));

@@ -12,7 +12,8 @@
 // position, normal and texture coordinates are one) AND the orientation; the sum, made
 // orthogonal to the normal again and normalised, is the tangent of every such corner, w its
 // orientation (+1, or -1 on a mirrored UV island: B = w N × T). Degenerate corners add
-// nothing; a vertex whose corners give no tangent gets one orthogonal to its normal.
+// nothing; where they alone meet at a vertex, they take the direction of the vertex's other
+// orientation, and where it has none, any one orthogonal to its normal.
 //
 // One tangent per vertex is what the device stores, so a vertex that triangles of both
 // orientations share is split: the corners of the mirrored ones (w = -1) get a copy of it.
