@@ -483,6 +483,8 @@ TEST(TangentSpaceRender, SuppliedTangentsFromTheGeneratedFrameRenderAsGeneratedO
   for (size_t i = 0; i < generated.triangles.size(); ++i) ASSERT_EQ(generated.triangles[i].v, supplied.triangles[i].v) << i;
   const std::vector<float> tg = build_texture_tables(generated).tangents, ts = build_texture_tables(supplied).tangents;
   ASSERT_EQ(tg.size(), ts.size());
+  for (const Triangle& t : generated.triangles)  // (normal_map takes the first corner's w)
+    EXPECT_TRUE(tg[t.v[0] * 4 + 3] == tg[t.v[1] * 4 + 3] && tg[t.v[0] * 4 + 3] == tg[t.v[2] * 4 + 3]);
   for (size_t i = 0; i < tg.size(); ++i) EXPECT_NEAR(tg[i], ts[i], 1e-7) << "vertex " << i / 4 << ", component " << i % 4;
   const PassStats a = render_passes(generated, settings(), 2), b = render_passes(supplied, settings(), 2);
   ASSERT_EQ(a.xyz_mean.size(), b.xyz_mean.size());

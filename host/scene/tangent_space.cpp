@@ -63,20 +63,35 @@ GeneratedTangents generate_tangents(const glm::vec3* positions, const glm::vec3*
   for (const auto& t : tris)
     for (uint32_t v : t)
       if (weld[v] == kNone) weld[v] = 0, order.push_back(v);
-  auto key = [&](uint32_t v) {
-    return std::array<uint32_t, 8>{key_bits(positions[v].x), key_bits(positions[v].y), key_bits(positions[v].z),
-                                   key_bits(normals[v].x),   key_bits(normals[v].y),   key_bits(normals[v].z),
-                                   key_bits(texcoords[v].x), key_bits(texcoords[v].y)};
+  // (component by component, stopping at the first that differs: most differ in x)
+  auto component = [&](uint32_t v, int c) {
+    return key_bits(c < 3 ? positions[v][c] : c < 6 ? normals[v][c - 3] : texcoords[v][c - 6]);
+  };
+  auto compare = [&](uint32_t a, uint32_t b) {
+    for (int c = 0; c < 8; ++c) {
+      const uint32_t ka = component(a, c), kb = component(b, c);
+      if (ka != kb) return ka < kb ? -1 : 1;
+    }
+    return 0;
   };
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    const auto ka = key(a), kb = key(b);
-    return ka != kb ? ka < kb : a < b;
+    const int c = compare(a, b);
+    return c != 0 ? c < 0 : a < b;
   });
   uint32_t welds = 0;
   std::vector<uint32_t> representative;  // per weld: a vertex of it
   for (size_t i = 0; i < order.size(); ++i) {
-    if (i == 0 || key(order[i]) != key(order[i - 1])) representative.push_back(order[i]), ++welds;
+    if (i == 0 || compare(order[i], order[i - 1]) != 0) representative.push_back(order[i]), ++welds;
     weld[order[i]] = welds - 1;
+  }
+  {  // renumbered in the order the triangles first use them, for locality of what follows
+    std::vector<uint32_t> renumber(welds, kNone), rep(welds);
+    uint32_t next = 0;
+    for (const auto& t : tris)
+      for (uint32_t v : t)
+        if (renumber[weld[v]] == kNone) rep[next] = representative[weld[v]], renumber[weld[v]] = next++;
+    for (uint32_t v : order) weld[v] = renumber[weld[v]];
+    representative.swap(rep);
   }
   std::vector<uint32_t>().swap(order);
 
