@@ -271,6 +271,31 @@ TEST(TangentSpace, TheSceneSplitKeepsEveryVertexArrayConsistent) {
   expect_vec(s.tangents[2], {1, 0, 0}, 1.0, "TEXCOORD_1");
 }
 
+// A scene that did not come through the loader (no split): build_texture_tables generates
+// its tangents, a shared seam vertex keeping its unmirrored corners' tangent.
+TEST(TangentSpace, TheTablesGenerateTangentsForAScenePastTheLoader) {
+  Scene s;
+  Texture flat;
+  flat.width = flat.height = 1;
+  flat.rgba = {0.5f, 0.5f, 1.0f, 1.0f};
+  s.textures.push_back(flat);
+  Material mapped = diffuse(0.5);
+  mapped.normal_texture = 0;
+  s.materials = {mapped};
+  const Mesh m = mirrored_plane(-1, 0, 1);
+  s.positions = m.p, s.normals = m.n, s.texcoords = m.uv;
+  for (const auto& t : m.tris) s.triangles.push_back({t, 0u});
+  const std::vector<float> tg = build_texture_tables(s).tangents;
+  ASSERT_EQ(tg.size(), 24u);
+  for (size_t v = 0; v < 6; ++v) {
+    const glm::vec4 t(tg[v * 4], tg[v * 4 + 1], tg[v * 4 + 2], tg[v * 4 + 3]);
+    if (v == 2 || v == 3)
+      expect_vec(t, {-1, 0, 0}, -1.0, "right edge, vertex " + std::to_string(v));
+    else
+      expect_vec(t, {1, 0, 0}, 1.0, "left edge or seam, vertex " + std::to_string(v));
+  }
+}
+
 // ---- through the renderer ------------------------------------------------------------------
 
 fs::path temp_dir() {
