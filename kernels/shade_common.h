@@ -18,6 +18,7 @@
 #include "lights.h"
 #include "vertex.h"
 #include "bvh_traversal.h"
+#include "material_textures.h"
 
 typedef struct {
   uint depth, flags;
@@ -39,6 +40,7 @@ STOKES_INLINE void shade_point(int path, ShadePoint* out, WAVEFRONT_PARAMS) {
   const float4 h = hit[path];
   s.tri = triangles[as_int(h.w)];
   s.m = materials[s.tri.w];
+  material_at(&s.m, s.tri, h.y, h.z, MATERIAL_AT_ARGS); /* material_textures.h, as sort_queue's */
   s.wo_w = -ray_d[path].xyz;
   s.v = vertex_make(positions, normals, s.tri, h, s.wo_w);
   normal_map(&s.m, s.tri, h, s.wo_w, &s.v, normals, tangents, TEXTURE_ARGS); /* texture.h */

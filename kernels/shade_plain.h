@@ -29,6 +29,9 @@ inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   if (family == MATERIAL_DIFFUSE) vertex_colour(&sp.m, sp.tri, hit[path].y, hit[path].z, sp.lambda, pa, VERTEX_COLOUR_ARGS);
   const int single_lane = single_lane_of(sp.flags, beta.v);
   if (single_lane == -2) return 0; /* a dispersed path with nothing left */
+  if (family == MATERIAL_CONDUCTOR) /* a base colour texture's metal (material_textures.h) */
+    conductor_texture_lanes(&sp.m, sp.tri, hit[path], sp.depth, dot(sp.wo_w, sp.v.ng), sp.lambda, pa, pb, TEXTURE_ARGS,
+                            TEXTURE_LOD_ARGS);
   const float alpha = sp.m.roughness;
   const int delta_only = family != MATERIAL_DIFFUSE && alpha < SMOOTH_ALPHA;
 

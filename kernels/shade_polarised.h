@@ -80,6 +80,9 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   for (int k = 0; k < STOKES_NWL; ++k) alive[k] = row[0][k].x;
   const int single_lane = single_lane_of(flags, alive);
   if (single_lane == -2) return 0;
+  if (family == MATERIAL_CONDUCTOR) /* a base colour texture's metal (material_textures.h) */
+    conductor_texture_lanes(&m, sp.tri, hit[path], sp.depth, dot(wo_w, v.ng), sp.lambda, pa, pb, TEXTURE_ARGS,
+                            TEXTURE_LOD_ARGS);
 
   const float alpha = m.roughness;
   const int delta_only = family != MATERIAL_DIFFUSE && alpha < SMOOTH_ALPHA;

@@ -19,6 +19,7 @@
 #include "sampling.h"
 #include "extend.h"
 #include "aov.h"
+#include "material_textures.h"
 
 /* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
  * polarised path, the first column of its sensor row — into its radiance. */
@@ -113,7 +114,7 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
     return SORT_ENDED;
   }
   const uint4 tri = triangles[prim];
-  const DeviceMaterial m = materials[tri.w];
+  DeviceMaterial m = materials[tri.w];
   if (m.emission >= 0) {
     const float3 p0 = positions[tri.x].xyz, p1 = positions[tri.y].xyz, p2 = positions[tri.z].xyz;
     const float3 ng = cross(p1 - p0, p2 - p0);
@@ -134,6 +135,7 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
     }
   }
   if (depth >= max_depth || m.type == MATERIAL_EMITTER) return SORT_ENDED;
+  material_at(&m, tri, h.y, h.z, MATERIAL_AT_ARGS); /* its textures' choice (material_textures.h), as shade_point's */
   int queue;
   if (MATERIAL_IS_SHEET(m.type)) {
     queue = SHADE_SHEET;

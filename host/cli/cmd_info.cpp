@@ -31,9 +31,16 @@ void print_textures(const Scene& scene, const TextureTables& t) {
   if (scene.textures.empty()) return;
   for (size_t i = 0; i < scene.textures.size(); ++i) {
     const Texture& x = scene.textures[i];
-    std::string used;
+    std::string used;  // "base colour of 'a', 'b'; roughness of 'c'": each role and its materials
+    std::vector<std::string> roles;
     for (const TextureTables::Use& u : t.uses)
-      if (u.texture == int(i)) used += (used.empty() ? "'" : ", '") + u.material + "'";
+      if (u.texture == int(i) && std::find(roles.begin(), roles.end(), u.role) == roles.end()) roles.push_back(u.role);
+    for (const std::string& role : roles) {
+      std::string names;
+      for (const TextureTables::Use& u : t.uses)
+        if (u.texture == int(i) && u.role == role) names += (names.empty() ? "'" : ", '") + u.material + "'";
+      used += (used.empty() ? "" : "; ") + role + " of " + names;
+    }
     double bytes = 0;  // its mip levels, down to 1 x 1, 16 bytes per texel
     for (int w = x.width, h = x.height;; w = std::max(1, w / 2), h = std::max(1, h / 2)) {
       bytes += double(w) * h * 4 * sizeof(float);
@@ -43,7 +50,7 @@ void print_textures(const Scene& scene, const TextureTables& t) {
       std::printf("  texture %zu '%s': %d x %d, %s; not rendered\n", i, x.name.c_str(), x.width, x.height,
                   x.format.c_str());
     else
-      std::printf("  texture %zu '%s': %d x %d, %s; base colour of %s, %s on the device per material factor\n", i,
+      std::printf("  texture %zu '%s': %d x %d, %s; %s, %s on the device per material factor\n", i,
                   x.name.c_str(), x.width, x.height, x.format.c_str(), used.c_str(), bytes_text(bytes).c_str());
   }
   std::printf("  texel table: %zu texels in %zu records, %s on the device (uplifted in %.0f ms)\n",

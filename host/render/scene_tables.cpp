@@ -13,6 +13,8 @@ namespace stokes {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// A plastic with a roughness texture: its coating's albedo tables at this many alphas.
+constexpr int kPlasticRoughnessLevels = 9;
 
 int add_spectrum(std::vector<float>& table, const Spectrum& s) {
   const int row = (int)(table.size() / SPECTRUM_SAMPLES);
@@ -31,7 +33,7 @@ double table_integral(const std::vector<float>& table, int row) {
 }  // namespace
 
 SceneTables build_scene_tables(const Scene& scene) {
-  static_assert(sizeof(DeviceMaterial) == 144, "DeviceMaterial must match the kernels' layout");
+  static_assert(sizeof(DeviceMaterial) == 160, "DeviceMaterial must match the kernels' layout");
   static_assert(sizeof(DeviceLight) == 64, "DeviceLight must match the kernels' layout");
   SceneTables t;
   const CieObserver& cie = cie1931();
@@ -46,6 +48,8 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.base_texture = t.textures.material_texture[t.materials.size()];
     d.emission_texture = t.textures.material_emission[t.materials.size()];
     d.normal_texture = t.textures.material_normal[t.materials.size()];
+    d.roughness_texture = t.textures.material_roughness[t.materials.size()];  // kernels/material_textures.h
+    d.metal_twin = -1;
     d.alpha = (float)m.base_color_factor[3];
     d.alpha_cutoff = (float)m.alpha_cutoff;
     if (m.alpha_mask) {
@@ -95,6 +99,19 @@ SceneTables build_scene_tables(const Scene& scene) {
           d.plastic_albedo = (int)(t.spectra.size() / SPECTRUM_SAMPLES);
           for (double e : c.albedo) t.spectra.push_back((float)e);
         }
+        if (d.roughness_texture >= 0 && m.roughness >= kPlasticSmoothAlpha) {
+          // a roughness texture: the albedo at kPlasticRoughnessLevels alphas, roughness × l /
+          // (levels − 1) (level 0 smooth: its row unread), then a row of their Fdr (entry l)
+          d.plastic_levels = kPlasticRoughnessLevels;
+          d.plastic_albedo = (int)(t.spectra.size() / SPECTRUM_SAMPLES);
+          std::vector<float> fdr(SPECTRUM_SAMPLES, 0.0f);
+          for (int l = 0; l < kPlasticRoughnessLevels; ++l) {
+            const PlasticCoating cl = plastic_coating(m.ior, m.roughness * l / (kPlasticRoughnessLevels - 1), SPECTRUM_SAMPLES);
+            for (int i = 0; i < SPECTRUM_SAMPLES; ++i) t.spectra.push_back(cl.albedo.empty() ? 0.0f : (float)cl.albedo[i]);
+            fdr[l] = (float)cl.fdr;
+          }
+          t.spectra.insert(t.spectra.end(), fdr.begin(), fdr.end());
+        }
         t.has_polarising = true;
         break;
       }
@@ -115,8 +132,24 @@ SceneTables build_scene_tables(const Scene& scene) {
     }
     if (m.type == MaterialType::kConductor || m.type == MaterialType::kDielectric) t.has_polarising = true;
     d.roughness = (float)m.roughness;
+    if (d.roughness_texture >= 0 && m.roughness_perceptual) d.flags |= MATERIAL_FLAG_ROUGHNESS_PERCEPTUAL;
+    if (m.type == MaterialType::kConductor && d.base_texture >= 0) d.flags |= MATERIAL_FLAG_BASE_METAL;  // a glTF metal's colour
+    d.metallic = (float)m.metallic_factor;
     if (m.emissive) d.emission = add_spectrum(t.spectra, m.emission);
     if (m.two_sided) d.flags |= MATERIAL_FLAG_TWO_SIDED;
+    t.materials.push_back(d);
+  }
+  // glTF metals with a metallic texture: their diffuse variants, after the scene's materials,
+  // where metallic × B < 0.5 (kernels/material_textures.h)
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    if (!m.metallic_texture || m.type != MaterialType::kConductor || t.materials[i].roughness_texture < 0) continue;
+    DeviceMaterial d = t.materials[i];
+    d.type = MATERIAL_DIFFUSE;
+    d.flags &= ~MATERIAL_FLAG_BASE_METAL;
+    d.reflectance = add_spectrum(t.spectra, m.reflectance);
+    d.eta = d.k = SPECTRUM_NONE;
+    t.materials[i].metal_twin = (int)t.materials.size();
     t.materials.push_back(d);
   }
   for (const CameraFilter& f : scene.camera.filters) {
@@ -125,6 +158,7 @@ SceneTables build_scene_tables(const Scene& scene) {
     d.base_texture = -1;
     d.emission_texture = -1;
     d.normal_texture = -1;
+    d.roughness_texture = d.metal_twin = -1;
     d.type = MATERIAL_POLARIZER + ((uint32_t)f.type - (uint32_t)MaterialType::kPolarizer);
     d.reflectance = add_spectrum(t.spectra, f.transmittance);
     d.extinction = (float)f.extinction_ratio;
@@ -223,6 +257,7 @@ SceneTables build_scene_tables(const Scene& scene) {
         id.type = MATERIAL_FILTER;
         id.reflectance = add_spectrum(t.spectra, Spectrum::constant(1.0));
         id.eta = id.k = id.emission = SPECTRUM_NONE;
+        id.roughness_texture = id.metal_twin = -1;
         t.camera_filters.push_back(id);
         t.has_polarising = true;
       }

@@ -101,7 +101,8 @@ TextureTables build_texture_tables(const Scene& scene) {
     const Material& m = scene.materials[mi];
     if (m.base_color_texture < 0 || size_t(m.base_color_texture) >= scene.textures.size()) continue;
     const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
-    if (m.type != MaterialType::kDiffuse) {
+    if (m.type != MaterialType::kDiffuse && m.type != MaterialType::kConductor) {  // a conductor: a glTF metal's
+                                                                                   // colour (material_textures.h)
       not_diffuse.push_back("'" + name + "' (" + material_type_name(m.type) + ")");
       // the colour is not rendered; an alpha mask still reads the texture's alpha
       if (!m.alpha_mask || m.type == MaterialType::kFluorescent) continue;
@@ -192,7 +193,7 @@ TextureTables build_texture_tables(const Scene& scene) {
                                            scene.texcoords1.size() >= scene.positions.size());
     t.material_emission[mi] = int(t.records.size());
     t.records.push_back(d);
-    t.uses.push_back({m.emissive_texture, name});
+    t.uses.push_back({m.emissive_texture, name, "emission"});
   }
   // normalTexture: a level-0 block of tangent-space normals per (texture, scale): the raw
   // texel values (the image's sRGB decoding undone), 2 v - 1, x and y times the scale
@@ -232,7 +233,46 @@ TextureTables build_texture_tables(const Scene& scene) {
                                            scene.texcoords1.size() >= scene.positions.size());
     t.material_normal[mi] = int(t.records.size());
     t.records.push_back(d);
-    t.uses.push_back({m.normal_texture, name});
+    t.uses.push_back({m.normal_texture, name, "normal map"});
+  }
+  // roughness textures (glTF metallicRoughnessTexture, STOKES_material roughness_texture): a
+  // level-0 block per texture of its raw channels (the image's sRGB decoding undone: the data
+  // are linear), (B, G, 0, 0): metallic and roughness (kernels/material_textures.h)
+  t.material_roughness.assign(scene.materials.size(), -1);
+  std::map<int, int> roughness_blocks;
+  for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+    const Material& m = scene.materials[mi];
+    if (m.roughness_texture < 0 || size_t(m.roughness_texture) >= scene.textures.size()) continue;
+    const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
+    const Texture& tex = scene.textures[size_t(m.roughness_texture)];
+    const size_t n = size_t(tex.width) * size_t(tex.height);
+    if (tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < n * 4 || t.texels.size() / 4 + n > size_t(INT_MAX)) {
+      t.warnings.push_back("texture '" + tex.name + "': the " +
+                           (m.metallic_texture || m.roughness_perceptual ? "metallic-roughness" : "roughness") +
+                           " texture of material '" + name + "' is not rendered");
+      continue;
+    }
+    auto it = roughness_blocks.find(m.roughness_texture);
+    if (it == roughness_blocks.end()) {
+      const size_t at = t.texels.size();
+      t.texels.resize(at + n * 4);
+      auto raw = [](float v) {  // linear -> sRGB-encoded value in [0, 1]
+        const double c = std::clamp(double(v), 0.0, 1.0);
+        return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+      };
+      for (size_t i = 0; i < n; ++i) {
+        t.texels[at + i * 4] = float(raw(tex.rgba[i * 4 + 2]));
+        t.texels[at + i * 4 + 1] = float(raw(tex.rgba[i * 4 + 1]));
+        t.texels[at + i * 4 + 2] = 0.0f;
+        t.texels[at + i * 4 + 3] = 0.0f;
+      }
+      it = roughness_blocks.emplace(m.roughness_texture, int(at / 4)).first;
+    }
+    const DeviceTexture d = texture_record(tex, m.roughness_sampling, it->second, /*levels=*/1,
+                                           scene.texcoords1.size() >= scene.positions.size());
+    t.material_roughness[mi] = int(t.records.size());
+    t.records.push_back(d);
+    t.uses.push_back({m.roughness_texture, name, m.metallic_texture || m.roughness_perceptual ? "metallic-roughness" : "roughness"});
   }
   // tangents for the normal maps: the file's TANGENT, else per vertex from the texture
   // coordinates of the normal map's set (the sum over its triangles of dp/du and -dp/dv, v

@@ -20,10 +20,14 @@ struct TextureTables {
   // TANGENT where the file gives it, else generated from the texture coordinates
   std::vector<float> tangents;
   std::vector<int> material_emission;  // per material: its emissiveTexture's record (level 0), -1 for none
+  // per material: its roughness texture's record (glTF metallicRoughnessTexture, STOKES_material
+  // roughness_texture; level 0, texels (B, G, 0, 0) of the raw channels), -1 for none
+  std::vector<int> material_roughness;
   // per record, for reports: the scene texture and the material it was made for
   struct Use {
     int texture = -1;
     std::string material;
+    std::string role = "base colour";  // what the material reads it as
   };
   std::vector<Use> uses;
   // COLOR_0 (kernels/texture.h: vertex_colour): 4 floats per vertex of the scene,

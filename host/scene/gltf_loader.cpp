@@ -670,6 +670,9 @@ class Loader {
         opt_texture_info(*pbr, "metallicRoughnessTexture", obj, f);
       }
       for (const char* t : {"normalTexture", "occlusionTexture", "emissiveTexture"}) opt_texture_info(m, t, obj, "");
+      if (const json* e = member(m, "extensions"); e && e->is_object())
+        if (const json* sm = member(*e, "STOKES_material"); sm && sm->is_object())
+          opt_texture_info(*sm, "roughness_texture", obj, "STOKES_material.");
       opt_numbers(m, "emissiveFactor", 3, obj);
       opt_string(m, "alphaMode", obj);
       opt_number(m, "alphaCutoff", obj);
@@ -903,6 +906,15 @@ class Loader {
 
     if (exts.contains("STOKES_material")) {
       parse_stokes_material(exts["STOKES_material"], ctx, m);
+      if (const json& sm = exts["STOKES_material"]; sm.is_object() && sm.contains("roughness_texture")) {
+        const json& ti = sm["roughness_texture"];  // a textureInfo (checked by the prescan)
+        tg::TextureInfo info;
+        info.index = ti["index"].get<int>();
+        info.texCoord = ti.contains("texCoord") ? ti["texCoord"].get<int>() : 0;
+        if (ti.contains("extensions")) info.extensions_json_string = ti["extensions"].dump();
+        m.roughness_texture = texture_for(info.index, ctx.object, "STOKES_material.roughness_texture");
+        m.roughness_sampling = texture_sampling(info, "STOKES_material.roughness_texture", ctx);
+      }
       if (const char* key = stokes_material_axis_key(exts["STOKES_material"]))
         axis_field_[index] = std::string("STOKES_material.") + key;
       return m;
@@ -938,7 +950,14 @@ class Loader {
       m.base_color_sampling = texture_sampling(pbr.baseColorTexture, "pbrMetallicRoughness.baseColorTexture", ctx);
     }
     std::vector<std::string> ignored;
-    if (pbr.metallicRoughnessTexture.index >= 0) ignored.push_back("metallicRoughnessTexture");
+    if (pbr.metallicRoughnessTexture.index >= 0) {  // B metallic, G roughness (kernels/material_textures.h)
+      m.roughness_texture = texture_for(pbr.metallicRoughnessTexture.index, ctx.object,
+                                        "pbrMetallicRoughness.metallicRoughnessTexture");
+      m.roughness_sampling =
+          texture_sampling(pbr.metallicRoughnessTexture, "pbrMetallicRoughness.metallicRoughnessTexture", ctx);
+      m.roughness_perceptual = true;
+      m.metallic_factor = metallic;
+    }
     if (gm.normalTexture.index >= 0) {
       m.normal_texture = texture_for(gm.normalTexture.index, ctx.object, "normalTexture");
       tg::TextureInfo info;
@@ -982,6 +1001,7 @@ class Loader {
       ComplexIor c = artist_friendly_metal(m.reflectance, m.reflectance);
       m.eta = c.eta;
       m.k = c.k;
+      m.metallic_texture = m.roughness_texture >= 0;  // its texels below 0.5: the diffuse base
     } else {
       m.type = MaterialType::kDiffuse;
     }

@@ -78,6 +78,18 @@ struct Material {
 
   // conductor and dielectric: GGX alpha (0 = smooth). glTF's perceptual roughness r maps to r².
   double roughness = 0.0;
+  // A roughness texture (glTF metallicRoughnessTexture; STOKES_material roughness_texture of a
+  // conductor, dielectric or plastic): index into Scene::textures, -1: none. Its texels' raw
+  // (linear, not sRGB) G scales the GGX alpha per texel: alpha = roughness × G, or with
+  // roughness_perceptual (glTF: roughness = roughnessFactor²) roughness × G².
+  int roughness_texture = -1;
+  TextureSampling roughness_sampling;
+  bool roughness_perceptual = false;
+  // glTF metallicRoughnessTexture on a conductor (metallicFactor >= 0.5): metallic =
+  // metallic_factor × B per texel; where it is below 0.5 the surface is the diffuse base
+  // (reflectance, base_color_texture) instead (kernels/material_textures.h).
+  bool metallic_texture = false;
+  double metallic_factor = 1.0;
 
   // dielectric: interior index of refraction (exterior is vacuum)
   IorModel ior_model = IorModel::kConstant;

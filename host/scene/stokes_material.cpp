@@ -555,8 +555,8 @@ struct TypeEntry {
 const std::vector<TypeEntry>& type_table() {
   static const std::vector<TypeEntry> table = {
       {"diffuse", {"reflectance"}, parse_diffuse},
-      {"conductor", {"metal", "eta", "k", "roughness"}, parse_conductor},
-      {"dielectric", {"ior", "glass", "sellmeier", "roughness"}, parse_dielectric},
+      {"conductor", {"metal", "eta", "k", "roughness", "roughness_texture"}, parse_conductor},
+      {"dielectric", {"ior", "glass", "sellmeier", "roughness", "roughness_texture"}, parse_dielectric},
       {"emitter", {"spectrum", "radiance", "two_sided"}, parse_emitter},
       {"polarizer", {"axis", "transmittance", "extinction_ratio"}, parse_polarizer},
       {"retarder", {"fast_axis", "axis", "retardance_deg", "waves", "wavelength"}, parse_retarder},
@@ -565,7 +565,7 @@ const std::vector<TypeEntry>& type_table() {
       {"fluorescent",
        {"donaldson", "excitation", "emission", "yield", "reflectance", "grid"},
        parse_fluorescent},
-      {"plastic", {"reflectance", "ior", "roughness", "specular"}, parse_plastic},
+      {"plastic", {"reflectance", "ior", "roughness", "specular", "roughness_texture"}, parse_plastic},
   };
   return table;
 }

@@ -43,6 +43,10 @@
 #define MATERIAL_FLAG_SELLMEIER 2u /* dielectric ior from the Sellmeier coefficients */
 #define MATERIAL_FLAG_ALPHA_MASK 256u /* glTF alphaMode MASK: no surface where the base colour
                                          alpha is below alpha_cutoff (kernels/texture.h) */
+#define MATERIAL_FLAG_ROUGHNESS_PERCEPTUAL 4096u /* roughness_texture: alpha = roughness × G² (glTF),
+                                                   else roughness × G (kernels/material_textures.h) */
+#define MATERIAL_FLAG_BASE_METAL 8192u /* a conductor whose eta, k come from its base colour texture
+                                          (Gulbrandsen's mapping per lane, kernels/material_textures.h) */
 
 typedef struct {
   unsigned int type;   /* MATERIAL_* */
@@ -84,7 +88,14 @@ typedef struct {
   float alpha;        /* the alpha without a texture (baseColorFactor's) */
   int emission_texture; /* emissiveTexture's DeviceTexture (level 0 only; its texels' spectra
                            multiply the emission per lane, kernels/texture.h), -1: none */
-} DeviceMaterial; /* 36 × 4 bytes */
+  /* roughness textures (kernels/material_textures.h: material_at, in sort_queue and shade_point) */
+  int roughness_texture; /* glTF metallicRoughnessTexture, STOKES_material roughness_texture: its
+                            DeviceTexture (level 0; texels (B, G, 0, 0), the raw channels), -1: none */
+  int metal_twin;        /* glTF metallic texture: the diffuse variant, where metallic × B < 0.5; -1: none */
+  float metallic;        /* glTF metallicFactor (with metal_twin) */
+  int plastic_levels;    /* plastic with a roughness texture: the albedo rows from plastic_albedo, one
+                            per alpha = roughness × l / (levels − 1), then a row of their Fdr; 0: none */
+} DeviceMaterial; /* 40 × 4 bytes */
 
 #define LIGHT_TRIANGLE 0    /* an emissive triangle: radiance from its material */
 #define LIGHT_POINT 1       /* intensity W·sr⁻¹·nm⁻¹ */
