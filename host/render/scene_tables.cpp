@@ -133,7 +133,8 @@ SceneTables build_scene_tables(const Scene& scene) {
     if (m.type == MaterialType::kConductor || m.type == MaterialType::kDielectric) t.has_polarising = true;
     d.roughness = (float)m.roughness;
     if (d.roughness_texture >= 0 && m.roughness_perceptual) d.flags |= MATERIAL_FLAG_ROUGHNESS_PERCEPTUAL;
-    if (m.type == MaterialType::kConductor && d.base_texture >= 0) d.flags |= MATERIAL_FLAG_BASE_METAL;  // a glTF metal's colour
+    if (m.type == MaterialType::kConductor && m.metal_from_base_color && d.base_texture >= 0)
+      d.flags |= MATERIAL_FLAG_BASE_METAL;  // a glTF metal's colour (material_textures.h)
     d.metallic = (float)m.metallic_factor;
     if (m.emissive) d.emission = add_spectrum(t.spectra, m.emission);
     if (m.two_sided) d.flags |= MATERIAL_FLAG_TWO_SIDED;

@@ -101,8 +101,7 @@ TextureTables build_texture_tables(const Scene& scene) {
     const Material& m = scene.materials[mi];
     if (m.base_color_texture < 0 || size_t(m.base_color_texture) >= scene.textures.size()) continue;
     const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
-    if (m.type != MaterialType::kDiffuse && m.type != MaterialType::kConductor) {  // a conductor: a glTF metal's
-                                                                                   // colour (material_textures.h)
+    if (m.type != MaterialType::kDiffuse && !m.metal_from_base_color) {  // a glTF metal: its colour (material_textures.h)
       not_diffuse.push_back("'" + name + "' (" + material_type_name(m.type) + ")");
       // the colour is not rendered; an alpha mask still reads the texture's alpha
       if (!m.alpha_mask || m.type == MaterialType::kFluorescent) continue;

@@ -1002,6 +1002,7 @@ class Loader {
       m.eta = c.eta;
       m.k = c.k;
       m.metallic_texture = m.roughness_texture >= 0;  // its texels below 0.5: the diffuse base
+      m.metal_from_base_color = true;
     } else {
       m.type = MaterialType::kDiffuse;
     }

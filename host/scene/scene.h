@@ -90,6 +90,9 @@ struct Material {
   // (reflectance, base_color_texture) instead (kernels/material_textures.h).
   bool metallic_texture = false;
   double metallic_factor = 1.0;
+  // glTF metal: eta and k are the artist-friendly mapping of the base colour, so a
+  // base_color_texture gives them per texel (kernels/material_textures.h)
+  bool metal_from_base_color = false;
 
   // dielectric: interior index of refraction (exterior is vacuum)
   IorModel ior_model = IorModel::kConstant;
