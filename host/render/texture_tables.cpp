@@ -242,6 +242,8 @@ TextureTables build_texture_tables(const Scene& scene) {
   for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
     const Material& m = scene.materials[mi];
     if (m.roughness_texture < 0 || size_t(m.roughness_texture) >= scene.textures.size()) continue;
+    // read by the GGX lobes only (a glTF material of metallicFactor < 0.5 is diffuse everywhere)
+    if (m.type != MaterialType::kConductor && m.type != MaterialType::kDielectric && m.type != MaterialType::kPlastic) continue;
     const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
     const Texture& tex = scene.textures[size_t(m.roughness_texture)];
     const size_t n = size_t(tex.width) * size_t(tex.height);
