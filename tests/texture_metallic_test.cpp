@@ -312,6 +312,26 @@ TEST(TextureRoughness, ZeroAndOneHalvesRenderAsTheSmoothAndTheRoughMaterial) {
   }
 }
 
+// KHR_texture_transform on a roughness_texture: an offset of half the texture (REPEAT) swaps
+// the halves of the conductor above: the left renders as the rough conductor, the right as
+// the mirror, within 3 standard errors.
+TEST(TextureRoughness, TextureTransformMovesTheRoughness) {
+  const fs::path dir = temp_dir("transform");
+  write_png(dir / "rough.png", 2, 1, {255, 0, 255, 0, 255, 0});
+  auto conductor = [](double r, const json& texture) {
+    json s = {{"type", "conductor"}, {"eta", 0.3}, {"k", 3.0}, {"roughness", r}};
+    if (!texture.is_null()) s["roughness_texture"] = texture;
+    return json{{"extensions", {{"STOKES_material", s}}}};
+  };
+  const json shifted = {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0.0}}}}}}};
+  const PassStats a = render(write_scene(dir, {{-2.0f, 2.0f, -0.9f, 0.9f, 0, 1, conductor(0.3, shifted)}}, {"rough.png"}, 0.05, 300.0));
+  const PassStats b = render(write_scene(dir, {{-2.0f, 0.0f, -0.9f, 0.9f, 0.0f, 0.5f, conductor(0.3, nullptr)},
+                                               {0.0f, 2.0f, -0.9f, 0.9f, 0.5f, 1.0f, conductor(0.0, nullptr)}},
+                                         {}, 0.05, 300.0));
+  expect_same(a, b, -2.0f, 0.0f, -0.9f, 0.9f, "the left half (the right texel: rough)");
+  expect_same(a, b, 0.0f, 2.0f, -0.9f, 0.9f, "the right half (the left texel: a mirror)", 0.0);
+}
+
 // ---- input errors and `stokes info` -------------------------------------------------------------
 
 // A bad roughness_texture is an InputError naming the file, the material and the field: an
