@@ -106,8 +106,10 @@ SceneTables build_scene_tables(const Scene& scene) {
           d.plastic_albedo = (int)(t.spectra.size() / SPECTRUM_SAMPLES);
           std::vector<float> fdr(SPECTRUM_SAMPLES, 0.0f);
           for (int l = 0; l < kPlasticRoughnessLevels; ++l) {
-            const PlasticCoating cl = plastic_coating(m.ior, m.roughness * l / (kPlasticRoughnessLevels - 1), SPECTRUM_SAMPLES);
-            for (int i = 0; i < SPECTRUM_SAMPLES; ++i) t.spectra.push_back(cl.albedo.empty() ? 0.0f : (float)cl.albedo[i]);
+            const double alpha = m.roughness * l / (kPlasticRoughnessLevels - 1);
+            const PlasticCoating cl = plastic_coating(m.ior, alpha, SPECTRUM_SAMPLES);
+            for (int i = 0; i < SPECTRUM_SAMPLES; ++i)
+              t.spectra.push_back(cl.albedo.empty() ? 0.0f : (float)cl.albedo[i]);
             fdr[l] = (float)cl.fdr;
           }
           t.spectra.insert(t.spectra.end(), fdr.begin(), fdr.end());

@@ -101,7 +101,7 @@ TextureTables build_texture_tables(const Scene& scene) {
     const Material& m = scene.materials[mi];
     if (m.base_color_texture < 0 || size_t(m.base_color_texture) >= scene.textures.size()) continue;
     const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
-    if (m.type != MaterialType::kDiffuse && !m.metal_from_base_color) {  // a glTF metal: its colour (material_textures.h)
+    if (m.type != MaterialType::kDiffuse && !m.metal_from_base_color) {  // a glTF metal's: material_textures.h
       not_diffuse.push_back("'" + name + "' (" + material_type_name(m.type) + ")");
       // the colour is not rendered; an alpha mask still reads the texture's alpha
       if (!m.alpha_mask || m.type == MaterialType::kFluorescent) continue;
@@ -243,13 +243,14 @@ TextureTables build_texture_tables(const Scene& scene) {
     const Material& m = scene.materials[mi];
     if (m.roughness_texture < 0 || size_t(m.roughness_texture) >= scene.textures.size()) continue;
     // read by the GGX lobes only (a glTF material of metallicFactor < 0.5 is diffuse everywhere)
-    if (m.type != MaterialType::kConductor && m.type != MaterialType::kDielectric && m.type != MaterialType::kPlastic) continue;
+    if (m.type != MaterialType::kConductor && m.type != MaterialType::kDielectric && m.type != MaterialType::kPlastic)
+      continue;
     const std::string name = m.name.empty() ? "#" + std::to_string(mi) : m.name;
     const Texture& tex = scene.textures[size_t(m.roughness_texture)];
     const size_t n = size_t(tex.width) * size_t(tex.height);
     if (tex.width <= 0 || tex.height <= 0 || tex.rgba.size() < n * 4 || t.texels.size() / 4 + n > size_t(INT_MAX)) {
       t.warnings.push_back("texture '" + tex.name + "': the " +
-                           (m.metallic_texture || m.roughness_perceptual ? "metallic-roughness" : "roughness") +
+                           (m.roughness_perceptual ? "metallic-roughness" : "roughness") +
                            " texture of material '" + name + "' is not rendered");
       continue;
     }
@@ -273,7 +274,7 @@ TextureTables build_texture_tables(const Scene& scene) {
                                            scene.texcoords1.size() >= scene.positions.size());
     t.material_roughness[mi] = int(t.records.size());
     t.records.push_back(d);
-    t.uses.push_back({m.roughness_texture, name, m.metallic_texture || m.roughness_perceptual ? "metallic-roughness" : "roughness"});
+    t.uses.push_back({m.roughness_texture, name, m.roughness_perceptual ? "metallic-roughness" : "roughness"});
   }
   // tangents for the normal maps: the file's TANGENT, else per vertex from the texture
   // coordinates of the normal map's set (the sum over its triangles of dp/du and -dp/dv, v
