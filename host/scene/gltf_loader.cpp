@@ -949,7 +949,14 @@ class Loader {
       m.base_color_sampling = texture_sampling(pbr.baseColorTexture, "pbrMetallicRoughness.baseColorTexture", ctx);
     }
     std::vector<std::string> ignored;
-    if (pbr.metallicRoughnessTexture.index >= 0) ignored.push_back("metallicRoughnessTexture");
+    if (pbr.metallicRoughnessTexture.index >= 0) {  // B metallic, G roughness (kernels/material_textures.h)
+      m.roughness_texture = texture_for(pbr.metallicRoughnessTexture.index, ctx.object,
+                                        "pbrMetallicRoughness.metallicRoughnessTexture");
+      m.roughness_sampling =
+          texture_sampling(pbr.metallicRoughnessTexture, "pbrMetallicRoughness.metallicRoughnessTexture", ctx);
+      m.roughness_perceptual = true;
+      m.metallic_factor = metallic;
+    }
     if (gm.normalTexture.index >= 0) {
       m.normal_texture = texture_for(gm.normalTexture.index, ctx.object, "normalTexture");
       tg::TextureInfo info;
@@ -993,6 +1000,8 @@ class Loader {
       ComplexIor c = artist_friendly_metal(m.reflectance, m.reflectance);
       m.eta = c.eta;
       m.k = c.k;
+      m.metallic_texture = m.roughness_texture >= 0;  // its texels below 0.5: the diffuse base
+      m.metal_from_base_color = true;
     } else {
       m.type = MaterialType::kDiffuse;
     }

@@ -340,6 +340,7 @@ void parse_conductor(const Params& p, Material& m) {
     p.required("metal", "a conductor needs \"metal\", or \"eta\" and \"k\"");
   }
   m.roughness = p.roughness();
+  texture_param(p, "roughness_texture", &m.roughness_texture, &m.roughness_sampling);
 }
 
 void parse_dielectric(const Params& p, Material& m) {
@@ -384,6 +385,7 @@ void parse_dielectric(const Params& p, Material& m) {
     m.ior = m.sellmeier.ior(kLambdaD);
   }
   m.roughness = p.roughness();
+  texture_param(p, "roughness_texture", &m.roughness_texture, &m.roughness_sampling);
 }
 
 void parse_emitter(const Params& p, Material& m) {
@@ -574,6 +576,7 @@ void parse_plastic(const Params& p, Material& m) {
   if (m.ior < 1.0) p.fail("ior", "the coating's index must be >= 1 (the exterior is vacuum), got " + fmt(m.ior));
   if (m.ior > kMaxIor) p.fail("ior", "must be at most 1e+06, got " + fmt(m.ior));
   m.roughness = p.roughness();
+  texture_param(p, "roughness_texture", &m.roughness_texture, &m.roughness_sampling);
   m.specular = p.number("specular", 1.0);
   if (m.specular < 0.0 || m.specular > 1.0)
     p.fail("specular", "must lie in [0, 1] (the scale of the coating's reflection), got " + fmt(m.specular));
@@ -602,8 +605,8 @@ struct TypeEntry {
 const std::vector<TypeEntry>& type_table() {
   static const std::vector<TypeEntry> table = {
       {"diffuse", {"reflectance", "reflectance_texture"}, parse_diffuse},
-      {"conductor", {"metal", "eta", "k", "roughness"}, parse_conductor},
-      {"dielectric", {"ior", "glass", "sellmeier", "roughness"}, parse_dielectric},
+      {"conductor", {"metal", "eta", "k", "roughness", "roughness_texture"}, parse_conductor},
+      {"dielectric", {"ior", "glass", "sellmeier", "roughness", "roughness_texture"}, parse_dielectric},
       {"emitter", {"spectrum", "radiance", "two_sided"}, parse_emitter},
       {"polarizer", {"axis", "transmittance", "extinction_ratio"}, parse_polarizer},
       {"retarder", {"fast_axis", "axis", "retardance_deg", "waves", "wavelength"}, parse_retarder},
@@ -612,7 +615,8 @@ const std::vector<TypeEntry>& type_table() {
       {"fluorescent",
        {"donaldson", "excitation", "emission", "yield", "reflectance", "grid", "reflectance_texture"},
        parse_fluorescent},
-      {"plastic", {"reflectance", "ior", "roughness", "specular", "reflectance_texture"}, parse_plastic},
+      {"plastic", {"reflectance", "ior", "roughness", "specular", "reflectance_texture", "roughness_texture"},
+       parse_plastic},
   };
   return table;
 }
