@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write the committed glTF 2.0 scenes of stokes into scenes/.
 
-    python3 scenes/generate.py          # (re)writes scenes/*.gltf + scenes/*.bin, then checks them
+    python3 scenes/generate.py          # (re)writes scenes/*.gltf + scenes/*.bin (+ images), then checks them
 
 Standard library only. The output is deterministic: the same bytes on every run (fixed
 seeds; every float is rounded before it is written: geometry to 1e-6 m before it becomes a
@@ -22,6 +22,10 @@ Scenes:
   metals.gltf     Au / Cu / Ag spheres on a grey floor
   glass.gltf      N-SF66 block and N-BK7 sphere on a checker floor
   bench_100k.gltf traversal benchmark: closed room, ~250k triangles through a node tree
+  textured.gltf   textures (base colour, normal map, KHR_texture_transform) under an
+                  equirectangular sky image with a sun; its images (textured_*.png, the
+                  sky textured_sky.hdr) are written here too (PNG and Radiance RGBE
+                  writers below, zlib from the standard library)
 """
 
 import json
@@ -30,6 +34,7 @@ import os
 import random
 import struct
 import sys
+import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -182,6 +187,7 @@ class Geo:
         self.pos = []
         self.nrm = []
         self.idx = []  # flat, 3 per triangle
+        self.uv = []   # TEXCOORD_0 per vertex, or empty (then none is written)
 
     @property
     def tris(self):
@@ -191,6 +197,8 @@ class Geo:
         base = len(self.pos)
         self.pos += other.pos
         self.nrm += other.nrm
+        assert bool(self.uv) == bool(other.uv) or not base, "texture coordinates on some parts only"
+        self.uv += other.uv
         self.idx += [i + base for i in other.idx]
         return self
 
@@ -233,8 +241,10 @@ def grid(x0, x1, z0, z1, nx, nz, y=0.0):
     return g
 
 
-def uv_sphere(radius, segments, rings, center=(0.0, 0.0, 0.0)):
-    """UV sphere with smooth normals: 2·segments·(rings−1) triangles (no degenerate ones)."""
+def uv_sphere(radius, segments, rings, center=(0.0, 0.0, 0.0), uv=False):
+    """UV sphere with smooth normals: 2·segments·(rings−1) triangles (no degenerate ones).
+    With uv: TEXCOORD_0 u = longitude / 2π (0 at +Z, growing toward +X), v = 0 at the top
+    pole to 1 at the bottom one (glTF's v runs down the image)."""
     g = Geo()
     for i in range(rings + 1):
         th = math.pi * i / rings
@@ -246,6 +256,8 @@ def uv_sphere(radius, segments, rings, center=(0.0, 0.0, 0.0)):
                 n = (math.sin(th) * math.sin(ph), math.cos(th), math.sin(th) * math.cos(ph))
             g.pos.append(add(center, mul(n, radius)))
             g.nrm.append(n)
+            if uv:
+                g.uv.append((j / segments, i / rings))
     w = segments + 1
     for i in range(rings):
         for j in range(segments):
@@ -440,6 +452,8 @@ class Scene:
         self.roots = []
         self.used = ["STOKES_material"]
         self.root_extensions = {}
+        self.images, self.textures, self.samplers = [], [], []
+        self.files = {}  # file name -> bytes, written next to the .gltf (images)
 
     def use(self, ext):
         if ext not in self.used:
@@ -471,11 +485,19 @@ class Scene:
                                                         ARRAY_BUFFER),
                                "componentType": FLOAT, "count": n, "type": "VEC3"})
         an = len(self.accessors) - 1
+        attributes = {"POSITION": ap, "NORMAL": an}
+        if g.uv:
+            assert len(g.uv) == n
+            flat_t = [rnd(c) for t in g.uv for c in t]
+            self.accessors.append({"bufferView": self._view(struct.pack('<%df' % len(flat_t), *flat_t),
+                                                            ARRAY_BUFFER),
+                                   "componentType": FLOAT, "count": n, "type": "VEC2"})
+            attributes["TEXCOORD_0"] = len(self.accessors) - 1
         assert max(g.idx) < n
         self.accessors.append({"bufferView": self._view(struct.pack('<%dI' % len(g.idx), *g.idx),
                                                         ELEMENT_ARRAY_BUFFER),
                                "componentType": UINT32, "count": len(g.idx), "type": "SCALAR"})
-        return {"attributes": {"POSITION": ap, "NORMAL": an}, "indices": len(self.accessors) - 1}
+        return {"attributes": attributes, "indices": len(self.accessors) - 1}
 
     # ---- materials ----
     def _material(self, name, stokes, pbr, **core):
@@ -535,6 +557,49 @@ class Scene:
         self.use("STOKES_environment")
         self.root_extensions["STOKES_environment"] = {"spectrum": spectrum, "radiance": float(radiance)}
 
+    def environment_image(self, uri, data, rotation_deg, radiance):
+        """An equirectangular environment image (OpenEXR or Radiance .hdr bytes), turned by
+        rotation_deg about +Y."""
+        self.use("STOKES_environment")
+        self.files[uri] = data
+        self.root_extensions["STOKES_environment"] = {"image": uri, "rotation": float(rotation_deg),
+                                                      "radiance": float(radiance)}
+
+    # ---- textures ----
+    def texture(self, uri, data, mag=9729, min_filter=9987, wrap_s=10497, wrap_t=10497):
+        """A texture of a PNG file written next to the scene, with its own sampler (glTF
+        codes: 9729 LINEAR, 9987 LINEAR_MIPMAP_LINEAR, 10497 REPEAT, 33071 CLAMP_TO_EDGE)."""
+        self.files[uri] = data
+        self.images.append({"name": uri.rsplit(".", 1)[0], "uri": uri})
+        self.samplers.append({"magFilter": mag, "minFilter": min_filter, "wrapS": wrap_s, "wrapT": wrap_t})
+        self.textures.append({"source": len(self.images) - 1, "sampler": len(self.samplers) - 1})
+        return len(self.textures) - 1
+
+    def textured_diffuse(self, name, base_texture, factor=(1.0, 1.0, 1.0), normal_texture=None,
+                         normal_scale=1.0, transform=None):
+        """A core glTF diffuse material (textures are read on core materials, not on a
+        STOKES_material): baseColorTexture × baseColorFactor, an optional tangent-space
+        normalTexture, both through the same KHR_texture_transform when given."""
+        info = {"index": base_texture}
+        if transform:
+            self.use("KHR_texture_transform")
+            info["extensions"] = {"KHR_texture_transform": transform}
+        m = {"name": name, "pbrMetallicRoughness": {"baseColorFactor": list(factor) + [1.0],
+                                                    "baseColorTexture": info,
+                                                    "metallicFactor": 0.0, "roughnessFactor": 1.0}}
+        if normal_texture is not None:
+            m["normalTexture"] = {"index": normal_texture, "scale": float(normal_scale)}
+            if transform:
+                m["normalTexture"]["extensions"] = {"KHR_texture_transform": transform}
+        self.materials.append(m)
+        return len(self.materials) - 1
+
+    def plastic(self, name, rgb, roughness, ior=1.5):
+        return self._material(name, {"type": "plastic", "reflectance": {"rgb": list(rgb)}, "ior": float(ior),
+                                     "roughness": float(roughness)},
+                              {"baseColorFactor": list(rgb) + [1.0], "metallicFactor": 0.0,
+                               "roughnessFactor": rnd(math.sqrt(roughness), 4)})
+
     # ---- meshes, nodes, cameras ----
     def mesh(self, name, prims):
         """prims: [(geometry accessors from geometry(), material index)]"""
@@ -586,6 +651,10 @@ class Scene:
             "cameras": self.cameras,
             "meshes": self.meshes,
             "materials": self.materials,
+        })
+        if self.textures:
+            doc.update({"textures": self.textures, "samplers": self.samplers, "images": self.images})
+        doc.update({
             "accessors": self.accessors,
             "bufferViews": self.views,
             "buffers": [{"uri": self.name + ".bin", "byteLength": len(self.bin)}],
@@ -597,6 +666,9 @@ class Scene:
             self.bin.append(0)
         with open(os.path.join(out_dir, self.name + ".bin"), "wb") as f:
             f.write(bytes(self.bin))
+        for uri, data in sorted(self.files.items()):
+            with open(os.path.join(out_dir, uri), "wb") as f:
+                f.write(data)
         with open(os.path.join(out_dir, self.name + ".gltf"), "w", encoding="utf-8", newline="\n") as f:
             f.write(to_json(self.gltf()) + "\n")
 
@@ -968,6 +1040,217 @@ def bench_100k():
 
 
 # --------------------------------------------------------------------------------------
+# Images: PNG and Radiance .hdr writers (standard library only) and the images of textured()
+# --------------------------------------------------------------------------------------
+
+
+def png_rgb(width, height, pixel):
+    """An 8-bit RGB PNG of pixel(x, y) -> (r, g, b) bytes, row 0 at the top. Each row takes
+    the filter (None, Sub or Up) of the smallest sum of magnitudes, as encoders commonly do."""
+    rows = [bytes(c for x in range(width) for c in pixel(x, y)) for y in range(height)]
+    raw = bytearray()
+    prev = bytes(3 * width)
+    for row in rows:
+        cands = [(0, row),
+                 (1, bytes((row[i] - (row[i - 3] if i >= 3 else 0)) & 255 for i in range(len(row)))),
+                 (2, bytes((row[i] - prev[i]) & 255 for i in range(len(row))))]
+        kind, data = min(cands, key=lambda c: sum(b if b < 128 else 256 - b for b in c[1]))
+        raw.append(kind)
+        raw += data
+        prev = row
+
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(bytes(raw), 9)) + chunk(b"IEND", b""))
+
+
+def rgbe(c):
+    """Radiance RGBE bytes of a linear RGB triple (shared exponent of the largest)."""
+    m = max(c)
+    if m < 1e-32:
+        return (0, 0, 0, 0)
+    mant, e = math.frexp(m)
+    k = mant * 256.0 / m
+    return (int(c[0] * k), int(c[1] * k), int(c[2] * k), e + 128)
+
+
+def hdr_rle(width, height, pixel):
+    """A Radiance .hdr (RGBE, new-style run-length encoded scanlines) of pixel(x, y) -> RGBE."""
+    out = bytearray(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n")
+    out += b"-Y %d +X %d\n" % (height, width)
+    for y in range(height):
+        line = [pixel(x, y) for x in range(width)]
+        out += bytes([2, 2, width >> 8, width & 255])
+        for c in range(4):
+            data = [p[c] for p in line]
+            i = 0
+            while i < width:
+                j = i
+                while j < width and j - i < 127 and data[j] == data[i]:
+                    j += 1
+                if j - i >= 3:  # a run
+                    out += bytes([128 + j - i, data[i]])
+                    i = j
+                    continue
+                k = i  # literal bytes up to the next run of three
+                while k < width and k - i < 128 and not (k + 2 < width and data[k] == data[k + 1] == data[k + 2]):
+                    k += 1
+                out += bytes([k - i]) + bytes(data[i:k])
+                i = k
+    return bytes(out)
+
+
+def srgb_byte(v):
+    """Linear [0, 1] -> an 8-bit sRGB code value."""
+    v = min(1.0, max(0.0, v))
+    s = v * 12.92 if v <= 0.0031308 else 1.055 * v ** (1.0 / 2.4) - 0.055
+    return int(round(s * 255.0))
+
+
+# The tiles of textured(): a 128 × 128 texture of 2 × 2 square tiles (64 texels each, so
+# 0.5 m tiles at one texture per metre), cream and terracotta in a checker, with a speckle
+# of three shades per tile, 4-texel grout lines between them and a 3-texel bevel at each
+# tile's edge (in the normal map: the bevel tilts 35° down toward the grout).
+TILE_N, TILE_CELL, TILE_GROUT, TILE_BEVEL = 128, 64, 2.0, 5.0
+TILE_COLOURS = [(0.72, 0.62, 0.46), (0.46, 0.15, 0.07), (0.44, 0.14, 0.065), (0.70, 0.60, 0.45)]
+TILE_GROUT_COLOUR = (0.16, 0.15, 0.13)
+
+
+def tile_texel(x, y):
+    """(edge distance in texels, tile index) of texel (x, y): the distance from its centre to
+    the nearest edge of its tile, and which of the four tiles it lies in."""
+    a, b = x % TILE_CELL + 0.5, y % TILE_CELL + 0.5
+    return (min(a, TILE_CELL - a), min(b, TILE_CELL - b)), (x // TILE_CELL) + 2 * (y // TILE_CELL), (a, b)
+
+
+def tiles_png():
+    rng = random.Random(20261215)
+    speckle = [[rng.choice((0.94, 1.0, 1.0, 1.05)) for _ in range(TILE_N)] for _ in range(TILE_N)]
+
+    def pixel(x, y):
+        (ex, ey), tile, _ = tile_texel(x, y)
+        if min(ex, ey) < TILE_GROUT:
+            c = TILE_GROUT_COLOUR
+        else:
+            k = speckle[y][x] * (0.92 if min(ex, ey) < TILE_BEVEL else 1.0)
+            c = tuple(v * k for v in TILE_COLOURS[tile])
+        return tuple(srgb_byte(v) for v in c)
+    return png_rgb(TILE_N, TILE_N, pixel)
+
+
+def tiles_normal_png():
+    """Tangent-space normals (x along +u, y up the image, i.e. along −v), 0..255 for −1..1."""
+    t = math.tan(math.radians(35.0))
+
+    def pixel(x, y):
+        (ex, ey), _, (a, b) = tile_texel(x, y)
+        nx = ny = 0.0
+        if TILE_GROUT <= min(ex, ey) and ex < TILE_BEVEL:
+            nx = -t if a < TILE_CELL / 2 else t   # the left edge faces left, the right one right
+        if TILE_GROUT <= min(ex, ey) and ey < TILE_BEVEL:
+            ny = t if b < TILE_CELL / 2 else -t   # the top edge faces up the image
+        n = normalize((nx, ny, 1.0))
+        return tuple(int(round((c * 0.5 + 0.5) * 255.0)) for c in n)
+    return png_rgb(TILE_N, TILE_N, pixel)
+
+
+def ball_png():
+    """A 64 × 32 beach ball: six coloured gores around the sphere, white caps at the poles."""
+    gores = [(0.80, 0.06, 0.04), (0.95, 0.95, 0.92), (0.05, 0.20, 0.75), (0.90, 0.70, 0.03),
+             (0.95, 0.95, 0.92), (0.05, 0.50, 0.12)]
+
+    def pixel(x, y):
+        v = (y + 0.5) / 32.0
+        c = (0.95, 0.95, 0.92) if v < 0.12 or v > 0.88 else gores[x * 6 // 64]
+        return tuple(srgb_byte(k) for k in c)
+    return png_rgb(64, 32, pixel)
+
+
+# The sky of textured(): a 512 × 256 equirectangular image, turned SKY_ROTATION_DEG about +Y
+# in the scene. A clear sky from a pale, warm horizon to a deep blue zenith with a glow
+# around the sun, a sun disc of SKY_SUN_RADIUS_DEG (wider than the real one: softer
+# shadows, and the disc spans a few pixels) SKY_SUN_ELEVATION_DEG up toward SKY_SUN_AZIMUTH
+# (world direction, seen from the scene), and below the horizon a ground of about the
+# far floor's colour. Its colours lie near one line through the colour cube, so the
+# uplift's grid needs few fits when the scene loads (about 140; docs/scene-format.md).
+SKY_W, SKY_H = 512, 256
+SKY_ROTATION_DEG = 60.0
+SKY_SUN_ELEVATION_DEG, SKY_SUN_RADIUS_DEG = 38.0, 1.2
+SKY_SUN_AZIMUTH = (-0.55, -0.835)  # (x, z): the sun stands behind the scene, to the left
+SKY_SUN_RADIANCE = (4200.0, 3900.0, 3400.0)
+
+
+def sky_direction(u, v, rotation_rad):
+    """The world direction of image point (u, v): host/scene/environment_image.cpp's
+    environment_direction (R_y(rotation) of (−sin θ sin φ, cos θ, sin θ cos φ))."""
+    th, ph = math.pi * v, 2.0 * math.pi * u
+    x, y, z = -math.sin(th) * math.sin(ph), math.cos(th), math.sin(th) * math.cos(ph)
+    c, s = math.cos(rotation_rad), math.sin(rotation_rad)
+    return (c * x + s * z, y, -s * x + c * z)
+
+
+def sky_rgb(d):
+    e = math.asin(max(-1.0, min(1.0, d[1])))
+    se = math.radians(SKY_SUN_ELEVATION_DEG)
+    h = math.hypot(*SKY_SUN_AZIMUTH)
+    sun = (math.cos(se) * SKY_SUN_AZIMUTH[0] / h, math.sin(se), math.cos(se) * SKY_SUN_AZIMUTH[1] / h)
+    cos_sun = dot(d, sun)
+    if e < 0.0:
+        return (0.40, 0.26, 0.19)  # the ground: about the far floor's colour
+    if cos_sun > math.cos(math.radians(SKY_SUN_RADIUS_DEG)):
+        return SKY_SUN_RADIANCE
+    t = (1.0 - math.sin(e)) ** 2  # 0 at the zenith, 1 at the horizon
+    zenith, horizon = (0.10, 0.22, 0.62), (0.78, 0.80, 0.82)
+    c = [zenith[k] + (horizon[k] - zenith[k]) * t for k in range(3)]
+    glow = max(0.0, cos_sun) ** 8
+    warm = (1.0, 0.85, 0.62)
+    return tuple(c[k] + 0.9 * glow * warm[k] for k in range(3))
+
+
+def sky_hdr():
+    rot = math.radians(SKY_ROTATION_DEG)
+    return hdr_rle(SKY_W, SKY_H, lambda x, y: rgbe(sky_rgb(sky_direction((x + 0.5) / SKY_W, (y + 0.5) / SKY_H, rot))))
+
+
+def textured():
+    """Textures and an image environment together: a tiled floor (base colour and normal
+    map), a beach ball (a base colour texture on a UV sphere, repeated by
+    KHR_texture_transform), a smooth gold sphere and a blue plastic torus, lit by an
+    equirectangular sky with a sun (STOKES_environment image, turned by `rotation`)."""
+    sc = Scene("textured", "Tiled floor (base colour + normal map), beach ball, gold sphere and plastic torus "
+                           "under an equirectangular sky with a sun (textured_sky.hdr)")
+    sc.environment_image("textured_sky.hdr", sky_hdr(), SKY_ROTATION_DEG, 1.0)
+    tiles = sc.texture("textured_tiles.png", tiles_png())
+    tiles_n = sc.texture("textured_tiles_normal.png", tiles_normal_png())
+    ball_t = sc.texture("textured_ball.png", ball_png(), wrap_t=33071)
+    # the floor's texture coordinates are in metres: one texture (2 × 2 tiles) per metre
+    floor_m = sc.textured_diffuse("tiles", tiles, normal_texture=tiles_n)
+    # the ball's texture holds six gores; KHR_texture_transform repeats them twice around it
+    ball_m = sc.textured_diffuse("beach_ball", ball_t, transform={"scale": [2.0, 1.0]})
+    gold = sc.conductor("gold", "Au", 0.0)
+    blue = sc.plastic("blue_plastic", (0.05, 0.18, 0.65), 0.05)
+
+    root = sc.node("Textured")
+    half = 100.0  # a 200 × 200 m floor, to near the horizon, in 10 m squares
+    floor = grid(-half, half, -half, half, 20, 20)
+    floor.uv = [(p[0], p[2]) for p in floor.pos]
+    sc.node("Floor", parent=root, mesh=sc.mesh("Floor", [(sc.geometry(floor), floor_m)]))
+    # one unit sphere (48 × 24, with texture coordinates) for both spheres; nodes scale it
+    sphere = sc.geometry(uv_sphere(1.0, 48, 24, uv=True))
+    r_ball, r_gold = 0.3, 0.4
+    sc.node("BeachBall", parent=root, mesh=sc.mesh("BeachBall", [(sphere, ball_m)]), t=[-0.75, r_ball, 0.05],
+            r=quat_mul(quat_axis_angle((0, 1, 0), math.radians(-30.0)), quat_axis_angle((1, 0, 0), math.radians(20.0))),
+            s=[r_ball] * 3)
+    sc.node("GoldSphere", parent=root, mesh=sc.mesh("GoldSphere", [(sphere, gold)]), t=[0.2, r_gold, -0.7],
+            s=[r_gold] * 3)
+    sc.node("Torus", parent=root, mesh=sc.mesh("Torus", [(sc.geometry(torus(0.22, 0.07, 48, 16)), blue)]),
+            t=[0.85, 0.07, 0.25])
+    sc.camera("Camera", (0.0, 1.0, 3.3), (0.0, 0.3, -0.3), 0.62, 16.0 / 9.0)
+    return sc
+
+
+# --------------------------------------------------------------------------------------
 # Checks (read the written files back)
 # --------------------------------------------------------------------------------------
 
@@ -994,7 +1277,7 @@ def check(path):
         assert v["buffer"] == 0 and v["byteOffset"] % 4 == 0
         assert v["byteOffset"] + v["byteLength"] <= len(data)
 
-    sizes = {"SCALAR": 1, "VEC3": 3}
+    sizes = {"SCALAR": 1, "VEC2": 2, "VEC3": 3}
     arrays = []
     for a in doc["accessors"]:
         v = doc["bufferViews"][a["bufferView"]]
@@ -1052,7 +1335,9 @@ def check(path):
             for n in nrm:
                 assert abs(length(n) - 1.0) < 1e-4, "normal not unit"
             mat = doc["materials"][prim["material"]]
-            emitter = mat["extensions"]["STOKES_material"]["type"] == "emitter"
+            emitter = mat.get("extensions", {}).get("STOKES_material", {}).get("type") == "emitter"
+            if "TEXCOORD_0" in prim["attributes"]:
+                assert len(arrays[prim["attributes"]["TEXCOORD_0"]]) == 2 * len(pos), "TEXCOORD_0 count"
             wpos = [mat_point(m, p) for p in pos]
             for p in wpos:
                 for k in range(3):
@@ -1072,7 +1357,9 @@ def check(path):
                 assert centre[1] > 0.5
             tris_flat += len(idx) // 3
     assert cam is not None, "no camera"
-    assert emit_tris > 0, "no emitter"
+    env = doc.get("extensions", {}).get("STOKES_environment", {})
+    assert emit_tris > 0 or "image" in env, "no emitter and no environment image"
+    check_images(path, doc)
     tris_bin = sum(len(arrays[a]) // 3 for a in range(len(arrays))
                    if doc["accessors"][a]["type"] == "SCALAR")
     return {"tris_flat": tris_flat, "tris_bin": tris_bin, "bin_bytes": len(data),
@@ -1080,10 +1367,34 @@ def check(path):
             "nodes": len(doc["nodes"]), "meshes": len(doc["meshes"])}
 
 
+def check_images(path, doc):
+    """Every image is a PNG file next to the scene, of the size its generator made, and used
+    by a texture (each with a sampler); an environment image is a Radiance file."""
+    here = os.path.dirname(path)
+    for t in doc.get("textures", []):
+        assert 0 <= t["source"] < len(doc["images"]) and 0 <= t["sampler"] < len(doc["samplers"])
+    assert {t["source"] for t in doc.get("textures", [])} == set(range(len(doc.get("images", []))))
+    used = {m["pbrMetallicRoughness"]["baseColorTexture"]["index"] for m in doc["materials"]
+            if "baseColorTexture" in m["pbrMetallicRoughness"]}
+    used |= {m["normalTexture"]["index"] for m in doc["materials"] if "normalTexture" in m}
+    assert used == set(range(len(doc.get("textures", [])))), "unused texture"
+    for im in doc.get("images", []):
+        assert "/" not in im["uri"] and ":" not in im["uri"], im["uri"]
+        with open(os.path.join(here, im["uri"]), "rb") as f:
+            data = f.read()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", im["uri"]
+        w, h = struct.unpack(">II", data[16:24])
+        assert w > 0 and h > 0 and data[24:26] == bytes([8, 2]), im["uri"]  # 8-bit RGB
+    env = doc.get("extensions", {}).get("STOKES_environment", {})
+    if "image" in env:
+        with open(os.path.join(here, env["image"]), "rb") as f:
+            assert f.read(11) == b"#?RADIANCE\n", env["image"]
+
+
 def main():
     out_dir = HERE
     scenes = [cornell(), cornell(fluorescent_floor=True), metals(), glass(), states(), states(fluorescent_floor=False),
-              fig4(), fig4(blacklight=True), bench_100k()]
+              fig4(), fig4(blacklight=True), bench_100k(), textured()]
     for sc in scenes:
         sc.write(out_dir)
     print("%-12s %9s %9s %10s %9s %6s" % ("scene", "tris", "tris.bin", "bin bytes", "gltf", "nodes"))
