@@ -34,16 +34,23 @@ inline float2 camera_concentric_disk(float u1, float u2) {
 }
 
 /* The camera ray of (sx, sy), through the lens point `lens` in [0,1)² (used only when
- * aperture > 0): its origin *o and unit direction *d.
+ * aperture > 0): its origin *o, unit direction *d and the distance *tnear along it to the
+ * near clipping plane (the ray's tmin).
  *   perspective:  from the origin along the pinhole direction;
  *   orthographic: from origin + ndc_x right + ndc_y up along forward;
  *   thin lens (aperture > 0, either projection): the ray starts on the aperture disk of
  *   radius `aperture` about that origin, in the plane ⊥ forward, and passes through the
  *   point where the pinhole ray meets the plane in focus, `focus` along forward from the
  *   camera; so that plane is sharp and a point at distance z is spread over a disk of
- *   radius aperture·|1/z − 1/focus| on the image plane at unit distance (perspective). */
+ *   radius aperture·|1/z − 1/focus| on the image plane at unit distance (perspective).
+ * The near plane (glTF's znear, `znear` ≥ 0 along forward from the camera): every ray above
+ * starts in the camera's plane ⊥ forward (the pinhole, the orthographic origin, the lens
+ * disk) with a positive forward component, so it crosses z = znear at znear / (d · forward);
+ * nothing nearer is seen, pinhole, orthographic or lens alike (a depth, not a distance along
+ * the ray). Only camera rays are clipped. */
 inline void camera_ray(float4 origin, float4 forward, float4 right, float4 up, uint projection, float aperture,
-                       float focus, float sx, float sy, float2 lens, float3* o, float3* d) {
+                       float focus, float znear, float sx, float sy, float2 lens, float3* o, float3* d,
+                       float* tnear) {
   const float ndc_x = 2.0f * sx - 1.0f;
   const float ndc_y = 1.0f - 2.0f * sy;
   float3 ro, rd;
@@ -62,6 +69,7 @@ inline void camera_ray(float4 origin, float4 forward, float4 right, float4 up, u
   }
   *o = ro;
   *d = rd;
+  *tnear = znear > 0.0f ? znear / dot(rd, forward.xyz) : 0.0f;
 }
 
 #endif

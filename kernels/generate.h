@@ -35,10 +35,11 @@ STOKES_INLINE int generate_path(int g, WAVEFRONT_PARAMS) {
   /* the lens pair is drawn only by a thin lens: pinhole paths draw what they always drew */
   const float2 lens = cam_aperture > 0.0f ? sample_pair(stream, DIM_LENS_U / 2) : (float2)(0.0f, 0.0f);
   float3 o, d;
-  camera_ray(cam_origin, cam_forward, cam_right, cam_up, cam_projection, cam_aperture, cam_focus, sx, sy, lens, &o,
-             &d);
+  float tnear;
+  camera_ray(cam_origin, cam_forward, cam_right, cam_up, cam_projection, cam_aperture, cam_focus, cam_near, sx, sy,
+             lens, &o, &d, &tnear);
 
-  ray_o[i] = (float4)(o, 0.0f);
+  ray_o[i] = (float4)(o, tnear); /* w: tmin, the near plane (hits keep t from the camera) */
   ray_d[i] = (float4)(d, INFINITY);
   path_pixel[i] = pixel;
   path_sample[i] = sample;

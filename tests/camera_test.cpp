@@ -382,6 +382,71 @@ TEST(CameraThinLens, StokesFrameOfAnOrthographicLensCamera) {
   EXPECT_NEAR(y, 0.5, 0.005);
 }
 
+// ---- znear: the near clipping plane ---------------------------------------------------------
+// A camera at the origin looking down −Z, 16x16 pixels, sees a horizontal band (an emitter of
+// radiance 1, depth 2, |y| ≤ 0.3, wider than the view) in front of a wall (radiance 4, depth
+// 4, filling the view). glTF's znear clips at the plane z = znear of camera space: with znear
+// 1.9 every pixel of the band's two middle rows sees the band; with znear 2.1 every one sees
+// the wall, the view's edges too, where the band is 2 / cos θ ≈ 2.4 m away along the ray
+// (a clip by distance along the ray would keep it there).
+json znear_scene(const json& camera) {
+  json doc = test::quads_gltf({{{{-3, -0.3f, -2}, {3, -0.3f, -2}, {3, 0.3f, -2}, {-3, 0.3f, -2}}, 0},
+                               {{{-10, -10, -4}, {10, -10, -4}, {10, 10, -4}, {-10, 10, -4}}, 1}},
+                              json::array({test::emitter_material("band", 1.0), test::emitter_material("wall", 4.0)}));
+  doc["cameras"] = json::array({camera});
+  doc["nodes"].push_back({{"name", "camera node"}, {"camera", 0}});
+  doc["scenes"][0]["nodes"] = {0, 1};
+  return doc;
+}
+
+// Rows 7 and 8 (the band's, |ndc y| ≤ 1/8) and row 0 (the wall's) of the 16x16 render: in
+// each, how many pixels are nearer the band's radiance (1) than the wall's (4).
+struct ZnearRows {
+  int band_rows_on_band = 0, top_row_on_band = 0;
+};
+ZnearRows render_znear(const std::string& name, const json& camera) {
+  const Scene scene = load_gltf(test::write_json(temp_dir() / (name + ".gltf"), znear_scene(camera)));
+  RenderSettings rs;
+  rs.width = rs.height = 16;
+  rs.max_depth = 0;
+  Renderer r(test::test_device(), scene, rs);
+  for (int p = 0; p < 4; ++p) r.render_pass();
+  const LuminanceImage img = test::luminance(r.film());
+  ZnearRows z;
+  for (int x = 0; x < 16; ++x) {
+    z.band_rows_on_band += (img.at(x, 7) < 2.5) + (img.at(x, 8) < 2.5);
+    z.top_row_on_band += img.at(x, 0) < 2.5;
+  }
+  return z;
+}
+
+TEST(CameraZnear, PerspectiveAndThinLensClipAtThePlaneZnear) {
+  const double yfov = 1.4;  // ±35° across the square image
+  for (const double aperture : {0.0, 0.05}) {
+    for (const double znear : {1.9, 2.1}) {
+      json p = {{"yfov", yfov}, {"aspectRatio", 1.0}, {"znear", znear}};
+      json camera = {{"name", "eye"}, {"type", "perspective"}, {"perspective", p}};
+      if (aperture > 0)
+        camera["extensions"] = {{"STOKES_camera", {{"aperture_radius", aperture}, {"focus_distance", 3.0}}}};
+      const ZnearRows z = render_znear("znear_persp", camera);
+      const std::string what = "znear " + std::to_string(znear) + ", aperture " + std::to_string(aperture);
+      EXPECT_EQ(z.band_rows_on_band, znear < 2.0 ? 32 : 0) << what;
+      EXPECT_EQ(z.top_row_on_band, 0) << what;
+    }
+  }
+}
+
+TEST(CameraZnear, OrthographicClipsAtThePlaneZnear) {
+  for (const double znear : {0.0, 1.9, 2.1}) {
+    const json camera = {{"name", "ortho"},
+                         {"type", "orthographic"},
+                         {"orthographic", {{"xmag", 1.0}, {"ymag", 1.0}, {"znear", znear}, {"zfar", 100.0}}}};
+    const ZnearRows z = render_znear("znear_ortho", camera);
+    EXPECT_EQ(z.band_rows_on_band, znear < 2.0 ? 32 : 0) << "znear " << znear;
+    EXPECT_EQ(z.top_row_on_band, 0) << "znear " << znear;
+  }
+}
+
 // ---- the framing camera -------------------------------------------------------------------
 // A box 2 × 1 × 1 whose front face (z = +0.5) emits: from +Z, looking down −Z with a 40°
 // vertical field, the front face spans 90 % of the image's limiting side.

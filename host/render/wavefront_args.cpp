@@ -22,6 +22,7 @@ RunConstants RunConstants::make(const Camera& camera, int width, int height, uin
   r.cam_projection = ortho ? CAMERA_ORTHOGRAPHIC : CAMERA_PERSPECTIVE;
   r.cam_aperture = camera.aperture_radius;
   r.cam_focus = camera.focus_distance;
+  r.cam_near = camera.znear;
   r.cam_origin = {{camera.position.x, camera.position.y, camera.position.z, 0.0f}};
   r.cam_forward = {{camera.forward.x, camera.forward.y, camera.forward.z, 0.0f}};
   r.cam_right = {{rt.x, rt.y, rt.z, 0.0f}};

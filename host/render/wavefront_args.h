@@ -20,6 +20,7 @@ struct RunConstants {
   cl_float4 cam_origin{}, cam_forward{}, cam_right{}, cam_up{};
   cl_uint cam_projection = 0;  // CAMERA_PERSPECTIVE, CAMERA_ORTHOGRAPHIC
   cl_float cam_aperture = 0.0f, cam_focus = 0.0f;
+  cl_float cam_near = 0.0f;  // the camera's znear (m)
   // The camera's rays for a width × height image: right and up scaled by tan(yfov/2)
   // (orthographic: by ymag), right also by the image's aspect ratio width / height, so
   // the vertical field is the camera's and the horizontal one follows the image

@@ -12,6 +12,8 @@
  *   cam_projection  CAMERA_PERSPECTIVE or CAMERA_ORTHOGRAPHIC (below)
  *   cam_aperture    the thin lens's aperture radius (m); 0 = a pinhole
  *   cam_focus       the distance along forward to the plane in focus (m; used when cam_aperture > 0)
+ *   cam_near        glTF's znear: camera rays start where they cross the plane this far along
+ *                   forward from the camera (m; 0 = from the camera); kernels/camera.h
  * Film (host/render/device_film.h), sums over the samples so far:
  *   film_bands     STOKES_ROWS × band_count floats per pixel, band b of component c of pixel
  *                  p at (p·ROWS + c)·band_count + b: Σ w_k L_k / band_step over the lanes k
@@ -46,7 +48,8 @@
   X(cam_up, float4)          \
   X(cam_projection, uint)    \
   X(cam_aperture, float)     \
-  X(cam_focus, float)
+  X(cam_focus, float)        \
+  X(cam_near, float)
 
 /* cam_projection (host: CameraProjection, host/scene/scene.h) */
 enum { CAMERA_PERSPECTIVE = 0, CAMERA_ORTHOGRAPHIC = 1 };
