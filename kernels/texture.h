@@ -61,7 +61,9 @@ inline float texture_reduce(float u, uint mode) {
  * unit vectors) on triangle `tri`, seen at cosine cosv to its normal, after `depth` bounces:
  * half the log2 of the texels its footprint covers, the footprint a cone of the camera's
  * pixel angle (plus TEXTURE_BOUNCE_SPREAD per bounce) on the triangle, the texels per area
- * from the triangle's texture-coordinate and world areas. */
+ * from the triangle's texture-coordinate and world areas. An orthographic camera (cam_up.w
+ * = 1) starts the cone at the pixel's width instead: its rays are parallel, so their
+ * footprint does not grow with the distance. */
 inline float texture_lod(const DeviceTexture* t, uint4 tri, float dist, float cosv, uint depth,
                          global const float2* tc, global const float4* positions, float4 cam_up, uint height) {
   const float3 p0 = positions[tri.x].xyz;
@@ -70,7 +72,8 @@ inline float texture_lod(const DeviceTexture* t, uint4 tri, float dist, float co
   const float det = t->transform[0] * t->transform[4] - t->transform[1] * t->transform[3];
   const float texels = fabs(a.x * b.y - a.y * b.x) * fabs(det) * (float)t->width * (float)t->height;
   const float spread = 2.0f * length(cam_up.xyz) / (float)height + (float)depth * TEXTURE_BOUNCE_SPREAD;
-  const float w = dist * spread;
+  const float w = cam_up.w > 0.5f ? 2.0f * length(cam_up.xyz) / (float)height + dist * (float)depth * TEXTURE_BOUNCE_SPREAD
+                                   : dist * spread;
   const float n = w * w / fmax(fabs(cosv), 1e-3f) * texels / fmax(world, 1e-30f);
   const float lod = 0.5f * log2(fmax(n, 1.0f));
   return isfinite(lod) ? lod : 0.0f;

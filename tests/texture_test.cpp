@@ -476,6 +476,67 @@ TEST(TextureMinification, AFineCheckerFarAwayIsItsMeanInEveryPixel) {
   EXPECT_LT(checker_rms, 1.25 * flat_rms) << "flat plane's rms " << flat_rms;
 }
 
+// The same plane seen by an orthographic camera (ymag 1: [-1, 1]² of the plane fills the
+// view): a camera ray's footprint is a pixel's width, 2 ymag / height, whatever the
+// distance. (a) The fine checker (8 texels per pixel) 5 cm in front of the plane is its mean
+// in every pixel, as flat as the untextured plane of 0.5 (a footprint taken as the
+// perspective one, 2 ymag / height per metre of distance, would read level 0 there); (b) a
+// coarse checker (NEAREST, half a texel per pixel) 50 m away keeps its texels, black or
+// white in every pixel as its texel is (a perspective footprint at 50 m covers the whole
+// texture, its mean).
+TEST(TextureMinification, AnOrthographicFootprintIsAPixelAtAnyDistance) {
+  const fs::path dir = temp_dir() / "minification_ortho";
+  fs::create_directories(dir);
+  auto checker = [&](const char* name, int n) {
+    std::vector<unsigned char> img;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const unsigned char v = (x + y) % 2 ? 255 : 0;
+        img.insert(img.end(), {v, v, v});
+      }
+    write_png(dir / name, n, n, img);
+  };
+  checker("fine.png", 256);
+  checker("coarse.png", 16);
+  const int W = 32, H = 32;
+  auto render = [&](const json& material, const char* png, int mag, float distance) {
+    const fs::path file = write_scene(dir, {plane_quad(-1.2f, 1.2f, -1.2f, 1.2f, -0.1f, 1.1f, material)},
+                                      json::array({{{"uri", png}}}), json::array({{{"source", 0}, {"sampler", 0}}}),
+                                      json::array({{{"magFilter", mag}, {"minFilter", 9987}}}), distance, 0.5f, 1.0f,
+                                      {{"spectrum", 1.0}, {"radiance", 1.0}});
+    json doc = json::parse(std::ifstream(file));
+    doc["cameras"][0] = {{"type", "orthographic"}, {"orthographic", {{"xmag", 1.0}, {"ymag", 1.0}, {"znear", 0.0}, {"zfar", 1000.0}}}};
+    std::ofstream(file) << doc.dump(1);
+    const Scene s = load_gltf(file);
+    EXPECT_EQ(s.camera.projection, CameraProjection::kOrthographic);
+    const PassStats st = render_passes(s, settings(W, H), 4);
+    std::vector<double> y;
+    for (int p = 0; p < W * H; ++p) y.push_back(st.xyz_mean[p * 3 + 1]);
+    return y;
+  };
+  auto rms_about = [](const std::vector<double>& y, double m) {
+    double s = 0;
+    for (double v : y) s += (v - m) * (v - m);
+    return std::sqrt(s / y.size());
+  };
+  // (a) near: the mean
+  const std::vector<double> fine = render(diffuse_textured(0), "fine.png", 9729, 0.05f);
+  const std::vector<double> flat =
+      render({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.5, 0.5, 1.0}}, {"metallicFactor", 0.0}}}},
+             "fine.png", 9729, 0.05f);
+  const RegionEstimate fine_e = region_estimate(fine), flat_e = region_estimate(flat);
+  EXPECT_NEAR(fine_e.mean, 0.5, 3 * fine_e.se + 1e-6) << "se " << fine_e.se;
+  EXPECT_NEAR(flat_e.mean, 0.5, 3 * flat_e.se + 1e-6) << "se " << flat_e.se;
+  EXPECT_LT(rms_about(fine, 0.5), 1.25 * rms_about(flat, 0.5)) << "flat plane's rms " << rms_about(flat, 0.5);
+  // (b) far: pixel (x, y) lies inside texel (x / 2, y / 2) (the view's [-1, 1] is u and v in
+  // [0, 1]), black or white; the mean level would be 0.5 everywhere
+  const std::vector<double> coarse = render(diffuse_textured(0), "coarse.png", 9728, 50.0f);
+  double off = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) off += std::fabs(coarse[size_t(y * W + x)] - ((x / 2 + y / 2) % 2 ? 1.0 : 0.0));
+  EXPECT_LT(off / (W * H), 0.1) << "mean |Y - texel| (0.5 for the texture's mean)";
+}
+
 // ---- vertex colours (COLOR_0) ------------------------------------------------------------------
 
 // The loader reads COLOR_0 as float VEC3 and as normalized unsigned byte VEC4 and unsigned

@@ -26,7 +26,7 @@ RunConstants RunConstants::make(const Camera& camera, int width, int height, uin
   r.cam_origin = {{camera.position.x, camera.position.y, camera.position.z, 0.0f}};
   r.cam_forward = {{camera.forward.x, camera.forward.y, camera.forward.z, 0.0f}};
   r.cam_right = {{rt.x, rt.y, rt.z, 0.0f}};
-  r.cam_up = {{up.x, up.y, up.z, 0.0f}};
+  r.cam_up = {{up.x, up.y, up.z, ortho ? 1.0f : 0.0f}};  // w: orthographic (texture_lod's footprint)
   return r;
 }
 

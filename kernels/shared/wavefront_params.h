@@ -14,6 +14,7 @@
  *   cam_focus       the distance along forward to the plane in focus (m; used when cam_aperture > 0)
  *   cam_near        glTF's znear: camera rays start where they cross the plane this far along
  *                   forward from the camera (m; 0 = from the camera); kernels/camera.h
+ *   cam_up.w        1 for an orthographic camera, else 0 (texture.h's footprint: texture_lod)
  * Film (host/render/device_film.h), sums over the samples so far:
  *   film_bands     STOKES_ROWS × band_count floats per pixel, band b of component c of pixel
  *                  p at (p·ROWS + c)·band_count + b: Σ w_k L_k / band_step over the lanes k
