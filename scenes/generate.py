@@ -1109,9 +1109,9 @@ def srgb_byte(v):
 
 
 # The tiles of textured(): a 128 × 128 texture of 2 × 2 square tiles (64 texels each, so
-# 0.5 m tiles at one texture per metre), cream and terracotta in a checker, with a speckle
-# of three shades per tile, 4-texel grout lines between them and a 3-texel bevel at each
-# tile's edge (in the normal map: the bevel tilts 35° down toward the grout).
+# 0.5 m tiles at one texture per metre), cream and terracotta in a checker, 4-texel grout
+# lines between them and a 3-texel bevel at each tile's edge (in the normal map: the bevel
+# tilts 35° down toward the grout).
 TILE_N, TILE_CELL, TILE_GROUT, TILE_BEVEL = 128, 64, 2.0, 5.0
 TILE_COLOURS = [(0.72, 0.62, 0.46), (0.46, 0.15, 0.07), (0.44, 0.14, 0.065), (0.70, 0.60, 0.45)]
 TILE_GROUT_COLOUR = (0.16, 0.15, 0.13)
@@ -1125,15 +1125,15 @@ def tile_texel(x, y):
 
 
 def tiles_png():
-    rng = random.Random(20261215)
-    speckle = [[rng.choice((0.94, 1.0, 1.0, 1.05)) for _ in range(TILE_N)] for _ in range(TILE_N)]
-
+    """The tiles' base colour: each tile its own shade of cream or terracotta, a little
+    darker on its bevel. (No per-texel speckle: its mip levels would hold thousands of
+    colours, whose uplift costs half a second at every load; a few colours take 50 ms.)"""
     def pixel(x, y):
         (ex, ey), tile, _ = tile_texel(x, y)
         if min(ex, ey) < TILE_GROUT:
             c = TILE_GROUT_COLOUR
         else:
-            k = speckle[y][x] * (0.92 if min(ex, ey) < TILE_BEVEL else 1.0)
+            k = 0.92 if min(ex, ey) < TILE_BEVEL else 1.0
             c = tuple(v * k for v in TILE_COLOURS[tile])
         return tuple(srgb_byte(v) for v in c)
     return png_rgb(TILE_N, TILE_N, pixel)
