@@ -33,7 +33,8 @@
  *
  * A fluorescent path's radiance is on its light side; its camera-side radiance is formed
  * here, once per path (shared/path_state.h): R_c,i + a_c,i Σ_j C_ij L_j at the camera's
- * wavelengths λ_i (N² work, in its own kernel over those paths only). */
+ * wavelengths λ_i (N² work): in accumulate_film with the other samples of its pixel when a
+ * run is read from its slots, else in its own kernel over those paths only. */
 #include "path_args.h"
 #include "spectrum_table.h"
 #include "wavelength.h"
@@ -131,60 +132,10 @@ inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NO
  * where generate starts a new path next bounce.) */
 inline void sample_done(int i, WAVEFRONT_PARAMS) { film_samples[path_pixel[i]] += 1u; }
 
-/* Adds path i to its pixel; a fluorescent path (its radiance is on the light side) is
- * queued for accumulate_fluorescent instead, so that the N² fold runs only for those. */
-inline void accumulate_path(int i, WAVEFRONT_PARAMS) {
 #if STOKES_FLUORESCENCE
-  if (path_flags[i] & PATH_FLAG_FLUORESCENT) {
-    fluo_queue[atomic_inc(&queue_counts[QUEUE_FLUO])] = i;
-    return;
-  }
-#endif
-  float lambda[STOKES_NWL], L[STOKES_NWL];
-  vstoreN(vloadN(i, path_lambda), 0, lambda);
-  FilmLanes fl;
-  film_lanes(lambda, &fl, WAVEFRONT_ARGS);
-  FilmAdd add[STOKES_ROWS];
-  int finite = 1;
-  const int clamped = sample_clamp > 0.0f;
-  const floatN f = clamped ? clamp_factor(vloadN((size_t)i * STOKES_ROWS, path_radiance), WAVEFRONT_ARGS) : (floatN)(1.0f);
-  for (int c = 0; c < STOKES_ROWS; ++c) {
-    const floatN Lc = vloadN((size_t)i * STOKES_ROWS + c, path_radiance);
-    vstoreN(clamped ? Lc * f : Lc, 0, L);
-    finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
-  }
-  if (!finite) {
-    sample_dropped(WAVEFRONT_ARGS);
-    return;
-  }
-  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
-  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
-  sample_done(i, WAVEFRONT_ARGS);
-}
-
-/* The paths that ended last bounce (the finished queue), or at the end of a run that fits
- * the pool its pixels, one work-item each: a pixel's GEN_SAMPLES paths lie in consecutive
- * slots and are added in sample order, so the pixel's part of the film stays in the core's
- * cache over its samples (the host draws several samples per pixel in a run on CPU devices,
- * and never for fluorescent paths, whose queue would mix them). */
-kernel void accumulate_film(WAVEFRONT_PARAMS) {
-  const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_ACCUMULATE]) return;
-  if (queue_counts[QUEUE_ACCUMULATE_SLOTS]) {
-    const int per_pixel = queue_counts[QUEUE_GEN_SAMPLES];
-    for (int j = 0; j < per_pixel; ++j) accumulate_path(q * per_pixel + j, WAVEFRONT_ARGS);
-  } else {
-    accumulate_path(finished_queue[q], WAVEFRONT_ARGS);
-  }
-}
-
-#if STOKES_FLUORESCENCE
-/* The fluorescent paths queued by accumulate_film: camera-side radiance
- * R_c,i + a_c,i Σ_j C_ij L_j at the camera wavelengths. */
-kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
-  const int q = get_global_id(0);
-  if (q >= queue_counts[QUEUE_FLUO]) return;
-  const int i = fluo_queue[q];
+/* Adds fluorescent path i to its pixel: its camera-side radiance
+ * R_c,i + a_c,i Σ_j C_ij L_j at the camera wavelengths (the N² fold). */
+inline void accumulate_fluorescent_path(int i, WAVEFRONT_PARAMS) {
   const uint flags = path_flags[i];
   float lambda[STOKES_NWL], lx[STOKES_NWL], Lx[STOKES_NWL], w[STOKES_NWL], row[STOKES_NWL], light_side[STOKES_NWL],
       L[STOKES_NWL];
@@ -222,5 +173,67 @@ kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
   for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
   film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
   sample_done(i, WAVEFRONT_ARGS);
+}
+#endif
+
+/* Adds path i to its pixel. A fluorescent path (its radiance is on the light side) is folded
+ * here too when the run's paths are read from their slots (a pixel's samples one after
+ * another in one work-item, so the pixel receives them in sample order, as one per run);
+ * from the finished queue it is queued for accumulate_fluorescent instead, so that the N²
+ * fold runs in a launch over those paths only (a pixel has one sample in that queue). */
+inline void accumulate_path(int i, int from_slots, WAVEFRONT_PARAMS) {
+#if STOKES_FLUORESCENCE
+  if (path_flags[i] & PATH_FLAG_FLUORESCENT) {
+    if (from_slots)
+      accumulate_fluorescent_path(i, WAVEFRONT_ARGS);
+    else
+      fluo_queue[atomic_inc(&queue_counts[QUEUE_FLUO])] = i;
+    return;
+  }
+#endif
+  float lambda[STOKES_NWL], L[STOKES_NWL];
+  vstoreN(vloadN(i, path_lambda), 0, lambda);
+  FilmLanes fl;
+  film_lanes(lambda, &fl, WAVEFRONT_ARGS);
+  FilmAdd add[STOKES_ROWS];
+  int finite = 1;
+  const int clamped = sample_clamp > 0.0f;
+  const floatN f = clamped ? clamp_factor(vloadN((size_t)i * STOKES_ROWS, path_radiance), WAVEFRONT_ARGS) : (floatN)(1.0f);
+  for (int c = 0; c < STOKES_ROWS; ++c) {
+    const floatN Lc = vloadN((size_t)i * STOKES_ROWS + c, path_radiance);
+    vstoreN(clamped ? Lc * f : Lc, 0, L);
+    finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
+  }
+  if (!finite) {
+    sample_dropped(WAVEFRONT_ARGS);
+    return;
+  }
+  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
+  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
+  sample_done(i, WAVEFRONT_ARGS);
+}
+
+/* The paths that ended last bounce (the finished queue), or at the end of a run that fits
+ * the pool its pixels, one work-item each: a pixel's GEN_SAMPLES paths lie in consecutive
+ * slots and are added in sample order, so the pixel's part of the film stays in the core's
+ * cache over its samples (the host draws several samples per pixel in a run on CPU devices;
+ * a fluorescent sample is folded in its turn, accumulate_path). */
+kernel void accumulate_film(WAVEFRONT_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_ACCUMULATE]) return;
+  if (queue_counts[QUEUE_ACCUMULATE_SLOTS]) {
+    const int per_pixel = queue_counts[QUEUE_GEN_SAMPLES];
+    for (int j = 0; j < per_pixel; ++j) accumulate_path(q * per_pixel + j, 1, WAVEFRONT_ARGS);
+  } else {
+    accumulate_path(finished_queue[q], 0, WAVEFRONT_ARGS);
+  }
+}
+
+#if STOKES_FLUORESCENCE
+/* The fluorescent paths accumulate_film queued (a run accumulated from the finished queue). */
+kernel void accumulate_fluorescent(WAVEFRONT_PARAMS) {
+  const int q = get_global_id(0);
+  if (q >= queue_counts[QUEUE_FLUO]) return;
+  accumulate_fluorescent_path(fluo_queue[q], WAVEFRONT_ARGS);
 }
 #endif

@@ -22,6 +22,7 @@
 #include <cstring>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "scene/gltf_loader.h"
@@ -260,41 +261,65 @@ TEST(Regeneration, FilmIsBitIdenticalWhateverThePoolWithStokesOutputOfPlainPaths
 // Several samples per pixel in one run (PathTracer::render_samples; CPU chunks draw
 // kSamplesPerRun at a time): a pixel's samples in consecutive slots, accumulated one after
 // another in sample order. The film must be the same bit for bit as from one sample per
-// pass, including a chunk size that is not a multiple of the samples (pool 1000, 5 samples:
+// pass. `samples` samples per pixel in one render_samples call against as many passes.
+// `fluorescent`: the scene runs the fluorescent path state.
+void expect_same_film_whatever_the_samples_per_run(const Scene& scene, const RenderSettings& rs, uint32_t samples,
+                                                   bool fluorescent) {
+  RenderRun one, several;
+  {
+    Renderer r(test_device(), scene, rs);
+    ASSERT_EQ(r.fluorescent(), fluorescent) << describe(rs);
+    for (uint32_t p = 0; p < samples; ++p) r.render_pass();
+    one.film = r.film(&one.layers);
+    one.stokes_xyz = r.stokes_xyz();
+    one.pool = r.tracer().pool_size();
+  }
+  {
+    Renderer r(test_device(), scene, rs);
+    ASSERT_EQ(r.samples_per_run(), kSamplesPerRun) << describe(rs) << ": chunks draw several samples per run";
+    r.render_samples(0, samples);
+    EXPECT_EQ(r.samples_per_pixel(), samples);
+    expect_counts(r, samples, describe(rs) + ", " + std::to_string(samples) + " samples in runs of up to " +
+                                  std::to_string(kSamplesPerRun));
+    EXPECT_EQ(r.counters().camera_rays, (uint64_t)samples * kPixels) << describe(rs);
+    several.film = r.film(&several.layers);
+    several.stokes_xyz = r.stokes_xyz();
+    several.pool = r.tracer().pool_size();
+  }
+  double level = 0;
+  for (float v : one.film.xyz) level += v;
+  ASSERT_GT(level, 0.0) << "the reference film is black";
+  const std::vector<std::string> diffs = film_differences(one, several);
+  EXPECT_TRUE(diffs.empty()) << describe(rs) << " (pool " << several.pool << "): " << samples
+                             << " samples in runs of up to " << kSamplesPerRun << " against one per pass:\n  " << [&] {
+                                  std::string s;
+                                  for (const std::string& d : diffs) s += d + "\n  ";
+                                  return s;
+                                }();
+}
+
+// ... including a chunk size that is not a multiple of the samples (pool 1000, 5 samples:
 // runs of 200 pixels) and S0..S3 of polarised paths.
 TEST(Regeneration, FilmIsBitIdenticalWhateverTheSamplesPerRun) {
   for (const bool stokes : {false, true}) {
     for (const size_t pool : {size_t(1000), size_t(0)}) {
       RenderSettings rs = settings(pool, 0, stokes);
       rs.schedule = PassSchedule::kChunks;
-      constexpr uint32_t kSamples = 5;
-      RenderRun one, several;
-      {
-        Renderer r(test_device(), box(), rs);
-        for (uint32_t p = 0; p < kSamples; ++p) r.render_pass();
-        one.film = r.film(&one.layers);
-        one.stokes_xyz = r.stokes_xyz();
-        one.pool = r.tracer().pool_size();
-      }
-      {
-        Renderer r(test_device(), box(), rs);
-        ASSERT_EQ(r.samples_per_run(), kSamplesPerRun) << "chunks on a device without fluorescent paths";
-        r.render_samples(0, kSamples);
-        EXPECT_EQ(r.samples_per_pixel(), kSamples);
-        expect_counts(r, kSamples, describe(rs) + ", five samples in one run");
-        EXPECT_EQ(r.counters().camera_rays, (uint64_t)kSamples * kPixels) << describe(rs);
-        several.film = r.film(&several.layers);
-        several.stokes_xyz = r.stokes_xyz();
-        several.pool = r.tracer().pool_size();
-      }
-      const std::vector<std::string> diffs = film_differences(one, several);
-      EXPECT_TRUE(diffs.empty()) << describe(rs) << " (pool " << several.pool << "): " << kSamples
-                                 << " samples in one run against one per pass:\n  " << [&] {
-                                      std::string s;
-                                      for (const std::string& d : diffs) s += d + "\n  ";
-                                      return s;
-                                    }();
+      expect_same_film_whatever_the_samples_per_run(box(), rs, 5, false);
     }
+  }
+}
+
+// ... and with fluorescent paths (states.gltf: every path state), whose crosstalk
+// accumulate_film folds itself in their pixel's sample order: chunks draw kSamplesPerRun
+// samples per run with the fluorescent state too. 10 samples: a run of 8, then one of 2;
+// pool 1001: runs of 125 pixels (a slot left over, 1920 pixels not a multiple of 125);
+// with S0..S3 in the default pool (one run of every pixel).
+TEST(Regeneration, FilmIsBitIdenticalWhateverTheSamplesPerRunWithFluorescentPaths) {
+  for (const auto& [stokes, pool] : {std::pair<bool, size_t>{false, 1001}, {true, 0}}) {
+    RenderSettings rs = settings(pool, 0, stokes);
+    rs.schedule = PassSchedule::kChunks;
+    expect_same_film_whatever_the_samples_per_run(states(), rs, 10, true);
   }
 }
 

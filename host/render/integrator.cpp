@@ -48,10 +48,11 @@ bool chunked_schedule(const RenderSettings& s, const ComputeDevice& device) {
   return s.schedule == PassSchedule::kChunks || (s.schedule == PassSchedule::kAuto && device.info().type == "CPU");
 }
 
-uint32_t samples_per_run_for(const RenderSettings& s, const ComputeDevice& device, const KernelConfig& c) {
+uint32_t samples_per_run_for(const RenderSettings& s, const ComputeDevice& device) {
   // (the AOVs are added to the film where a camera ray first hits, kernels/aov.h: one sample
-  // per pixel in flight at a time)
-  if (!chunked_schedule(s, device) || c.fluorescence || s.aov_normal || s.aov_depth) return 1;
+  // per pixel in flight at a time; fluorescent paths are folded in accumulate_film with
+  // the other samples of their pixel when a run is read from its slots, as every chunk is)
+  if (!chunked_schedule(s, device) || s.aov_normal || s.aov_depth) return 1;
   return s.samples_per_run ? s.samples_per_run : kSamplesPerRun;
 }
 
@@ -59,7 +60,7 @@ size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, const
   if (s.width <= 0 || s.height <= 0) throw UsageError("the image size must be positive");
   const bool cpu = device.info().type == "CPU";
   const size_t max_pool = s.max_pool ? s.max_pool : (size_t(1) << (cpu ? 15 : 18));
-  size_t pool = std::min((size_t)s.width * s.height * samples_per_run_for(s, device, c), max_pool);
+  size_t pool = std::min((size_t)s.width * s.height * samples_per_run_for(s, device), max_pool);
   const size_t per_path = PathPool::bytes_per_path(c.wavelengths, c.polarisation, c.rows, c.fluorescence);
   const uint64_t mem = device.info().global_memory;
   if (mem > 0) pool = std::min(pool, std::max<size_t>(4096, (size_t)(mem / 4 / per_path)));
@@ -106,7 +107,7 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
     return Stage(device, programs_, file, kernel, b, launcher_, max_local);
   };
   chunked_ = chunked_schedule(settings, device);
-  samples_per_run_ = samples_per_run_for(settings, device, config_);
+  samples_per_run_ = samples_per_run_for(settings, device);
   if (fused_) {
     // the path kernel shades every family this configuration builds (trace.cl) and traces
     // its own shadow rays: no shade kernel, no connect
@@ -120,7 +121,9 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
         shade_[s.queue] = stage(s.file, s.kernel, s.queue == SHADE_FLUORESCENT ? kFluorescentMaxLocal : 0);
     connect_ = stage("connect.cl", "connect_shadow_rays");
   }
-  accumulate_ = stage("accumulate.cl", "accumulate_film");
+  // (with the fluorescent state accumulate_film folds fluorescent paths itself, a run read
+  // from its slots: its private arrays are the fluorescent kernels')
+  accumulate_ = stage("accumulate.cl", "accumulate_film", config_.fluorescence ? kFluorescentMaxLocal : 0);
   if (config_.fluorescence) accumulate_fluo_ = stage("accumulate.cl", "accumulate_fluorescent", kFluorescentMaxLocal);
 
   // the free stack of a pass's start: every slot, popped in increasing order
@@ -222,7 +225,8 @@ void PathTracer::run_pixels(uint32_t first, uint32_t count, uint32_t samples) {
     write_control();
     // paths that ended go to the film (their slots are generate's first)
     accumulate_.launch(launcher_, accumulate);
-    if (accumulate_fluo_.built()) accumulate_fluo_.launch(launcher_, accumulate);
+    // (from the slots accumulate_film folds the fluorescent paths itself: none is queued)
+    if (accumulate_fluo_.built() && !whole_pass) accumulate_fluo_.launch(launcher_, accumulate);
     counters_.working_items += whole_pass ? (uint64_t)accumulate * samples : accumulate;
     if (rays == 0) break;
     if (!fused_) generate_.launch(launcher_, gen);  // (the path kernel starts its new paths itself)

@@ -52,7 +52,7 @@ struct RenderSettings {
   size_t local_size = 0;    // OpenCL work-group size; 0 = 64
   size_t max_pool = 0;      // path slots at most; 0 = the device's default (2^15 on CPUs, 2^18 else)
   uint32_t samples_per_run = 0;  // samples of a pixel a chunk draws together; 0 = kSamplesPerRun
-                                 // (1 with regeneration or fluorescent paths, whatever is asked)
+                                 // (1 with regeneration or AOVs, whatever is asked)
   bool stokes = false;       // record S0..S3 (four Mueller rows per polarised path)
   bool depolarised_return = true;  // diffuse returns a polarised path to the plain state
                                    // (1 row only; false keeps it polarised, to measure it)
@@ -112,10 +112,10 @@ class PathTracer {
   // `count` passes.
   void render_samples(uint32_t count);
   // How many samples of a pixel a chunk draws at most: RenderSettings::samples_per_run
-  // (kSamplesPerRun by default) with chunks (CPU devices) unless fluorescent paths run
-  // (their second accumulate kernel takes paths in queue order, so one pixel's samples must
-  // be in different launches) or AOVs are recorded (the sort stage adds them to the film at
-  // a camera ray's first hit, kernels/aov.h), else 1.
+  // (kSamplesPerRun by default) with chunks (CPU devices) unless AOVs are recorded (the sort
+  // stage adds them to the film at a camera ray's first hit, kernels/aov.h), else 1. With
+  // fluorescent paths too: accumulate_film folds them (their crosstalk) itself, each in its
+  // turn among its pixel's samples, so the film is the same bit for bit as one per run.
   uint32_t samples_per_run() const { return samples_per_run_; }
   uint32_t samples_per_pixel() const { return passes_; }
   // The sample index (within each pixel) of the next pass: 0 at first, then one more after
