@@ -9,8 +9,12 @@
 // times (cold and warm PoCL cache); the device. Checks the targets (non-polarising overhead
 // < 3 %, strongly polarising < 1.5×, fluorescence < 1.3×) and names the kernel responsible
 // where one is missed. Writes bench/results/<date>-<device>.json and docs/performance.md.
+// --fluorescence-only: the fluorescence on/off targets alone (cornell_fluorescent and fig4,
+// N = 8, all off and fluorescence on; no kernel builds), into
+// bench/results/<date>-<device>-fluorescence.json; docs/performance.md is left as it is.
 //
 //   bench_report [--res WxH] [--passes K] [--repeat R] [--device D] [--json PATH] [--markdown PATH]
+//                [--fluorescence-only]
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -233,6 +237,7 @@ int run(int argc, char** argv) {
   rs.passes = 6;
   int reps = 2;
   std::string device_spec, json_path, md_path = std::string(STOKES_SOURCE_DIR) + "/docs/performance.md";
+  bool fluorescence_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -253,9 +258,11 @@ int run(int argc, char** argv) {
       json_path = next();
     } else if (a == "--markdown") {
       md_path = next();
+    } else if (a == "--fluorescence-only") {
+      fluorescence_only = true;
     } else {
       throw UsageError("unknown option '" + a + "' (bench_report [--res WxH] [--passes K] [--device D] "
-                       "[--repeat R] [--json PATH] [--markdown PATH])");
+                       "[--repeat R] [--json PATH] [--markdown PATH] [--fluorescence-only])");
     }
   }
   // an empty kernel cache for this run (cold builds are measured), removed at the end
@@ -271,7 +278,8 @@ int run(int argc, char** argv) {
   } remove_cache{cache};
   const DeviceInfo info = select_device(device_spec);
   if (json_path.empty())
-    json_path = std::string(STOKES_SOURCE_DIR) + "/bench/results/" + today() + "-" + slug(info.name) + ".json";
+    json_path = std::string(STOKES_SOURCE_DIR) + "/bench/results/" + today() + "-" + slug(info.name) +
+                (fluorescence_only ? "-fluorescence" : "") + ".json";
   json r;
   r["benchmark"] = "report";
   r["date"] = today();
@@ -282,22 +290,33 @@ int run(int argc, char** argv) {
                    {"passes", rs.passes},
                    {"max_depth", rs.max_depth},
                    {"repeat", reps},
+                   {"fluorescence_only", fluorescence_only},
                    {"timing", "wall time of the timed passes, after one warm-up pass; the fastest of the "
                               "repeats, run interleaved"}};
-  std::cerr << "bench_report: kernel builds\n";
-  r["build"] = build_times(info, rs);
+  if (!fluorescence_only) {
+    std::cerr << "bench_report: kernel builds\n";
+    r["build"] = build_times(info, rs);
+  }
   ComputeDevice device(info);
   json scenes = json::array();
+  // the scenes of the fluorescence targets (indices 2 and 3 of kScenes), N = 8
+  auto wanted = [&](const SceneSpec& spec) {
+    return !fluorescence_only || &spec == &kScenes[2] || &spec == &kScenes[3];
+  };
+  const std::vector<int> ns = fluorescence_only ? std::vector<int>{8} : std::vector<int>{4, 8, 16};
   for (const SceneSpec& spec : kScenes) {
+    if (!wanted(spec)) continue;
     const BenchScene b = load(spec, rs);
     const Scene& s = b.scene;
     json by_n = json::array();
-    for (int n : {4, 8, 16}) {
+    for (int n : ns) {
       // each configuration `reps` times, interleaved, keeping the fastest run: the machine's
       // noise only ever slows a run down
       json runs = json::object();
       for (int rep = 0; rep < reps; ++rep)
         for (const Config& c : kConfigs) {
+          if (fluorescence_only && std::string(c.name) != "all_off" && std::string(c.name) != "fluorescence")
+            continue;
           std::cerr << "bench_report: " << spec.name << ", N = " << n << ", " << c.name << " (" << rep + 1 << "/"
                     << reps << ")\n";
           RunOptions o;
@@ -309,7 +328,8 @@ int run(int argc, char** argv) {
         }
       const double off = runs["all_off"]["msamples_s"].get<double>();
       json ratios = json::object();
-      for (const Config& c : kConfigs) ratios[c.name] = off / runs[c.name]["msamples_s"].get<double>();
+      for (const Config& c : kConfigs)
+        if (runs.contains(c.name)) ratios[c.name] = off / runs[c.name]["msamples_s"].get<double>();
       by_n.push_back({{"wavelengths", n}, {"runs", runs}, {"time_ratio_vs_all_off", ratios}});
     }
     scenes.push_back({{"scene", spec.name}, {"file", std::string("scenes/") + spec.file}, {"role", spec.role},
@@ -331,7 +351,13 @@ int run(int argc, char** argv) {
                             {"fluorescence on, with everything else", 3, "fluorescence", 1.3}};
   json tj = json::array();
   for (const Target& t : targets) {
-    const json& row = scenes[t.scene]["by_n"][1];
+    if (!wanted(kScenes[t.scene])) continue;
+    const json* found = nullptr;  // the scene's N = 8 row
+    for (const json& sc : scenes)
+      if (sc["scene"] == kScenes[t.scene].name)
+        for (const json& row : sc["by_n"])
+          if (row["wavelengths"] == 8) found = &row;
+    const json& row = *found;
     const double ratio = row["time_ratio_vs_all_off"][t.config].get<double>();
     const auto [who, ms] = responsible(row["runs"]["all_off"], row["runs"][t.config]);
     // with nothing that polarises (fluoresces), "on" builds and runs the same kernels as
@@ -346,9 +372,13 @@ int run(int argc, char** argv) {
 
   fs::create_directories(fs::path(json_path).parent_path());
   std::ofstream(json_path) << r.dump(1) << "\n";
-  const std::string kept = kept_sections(md_path);  // read before the file is truncated
-  std::ofstream(md_path) << markdown(r) << kept;
-  std::cerr << "bench_report: wrote " << json_path << " and " << md_path << "\n";
+  if (fluorescence_only) {
+    std::cerr << "bench_report: wrote " << json_path << "\n";
+  } else {
+    const std::string kept = kept_sections(md_path);  // read before the file is truncated
+    std::ofstream(md_path) << markdown(r) << kept;
+    std::cerr << "bench_report: wrote " << json_path << " and " << md_path << "\n";
+  }
   std::cout << r["targets"].dump(1) << "\n";
   return 0;
 }
