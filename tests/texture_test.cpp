@@ -760,5 +760,27 @@ TEST(TextureNormal, AConstantTiltFollowsTheCosineLawWithSuppliedAndGeneratedTang
   }
 }
 
+// A normalTexture's KHR_texture_transform is read as any textureInfo's (glTF's
+// normalTextureInfo carries the same extensions): the sampling of the normal map is the
+// transform offset · rotation · scale, here offset (0.25, 0.5), scale (2, 3).
+TEST(TextureNormal, ReadsTheNormalTexturesTextureTransform) {
+  const fs::path dir = temp_dir() / "normal_transform";
+  fs::create_directories(dir);
+  write_png(dir / "flat.png", 1, 1, {128, 128, 255});
+  json mapped = {{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}}},
+                 {"normalTexture",
+                  {{"index", 0},
+                   {"extensions", {{"KHR_texture_transform", {{"offset", {0.25, 0.5}}, {"scale", {2.0, 3.0}}}}}}}}};
+  std::vector<Quad> quads = {plane_quad(-1, 1, -1, 1, 0, 1, mapped)};
+  const fs::path file =
+      write_scene(dir, quads, json::array({{{"uri", "flat.png"}}}), json::array({{{"source", 0}}}), json::array(), 5.0f,
+                  0.5f, 1.0f, {{"spectrum", 1.0}, {"radiance", 1.0}});
+  const Scene scene = load_gltf(file);
+  ASSERT_EQ(scene.materials.size(), 1u);
+  ASSERT_GE(scene.materials[0].normal_texture, 0);
+  const float expected[6] = {2.0f, 0.0f, 0.25f, 0.0f, 3.0f, 0.5f};
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(scene.materials[0].normal_sampling.transform[size_t(k)], expected[k], 1e-6f) << k;
+}
+
 }  // namespace
 }  // namespace stokes

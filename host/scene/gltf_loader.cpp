@@ -963,6 +963,7 @@ class Loader {
       info.index = gm.normalTexture.index;
       info.texCoord = gm.normalTexture.texCoord;
       info.extensions = gm.normalTexture.extensions;
+      info.extensions_json_string = gm.normalTexture.extensions_json_string;  // (texture_sampling reads this)
       m.normal_sampling = texture_sampling(info, "normalTexture", ctx);
       m.normal_scale = gm.normalTexture.scale;
       if (!std::isfinite(m.normal_scale)) ctx.fail("normalTexture.scale", "must be finite");
