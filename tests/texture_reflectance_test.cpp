@@ -340,6 +340,8 @@ TEST(ReflectanceTextureLoader, SamplingIsReadAsForGltfTextures) {
   ASSERT_EQ(t.material_reflectance.size(), 1u);
   EXPECT_EQ(t.material_reflectance[0], 0);
   EXPECT_EQ(t.material_texture[0], -1);
+  ASSERT_EQ(t.uses.size(), 1u);  // what `stokes info` names its use
+  EXPECT_EQ(t.uses[0].role, "reflectance");
 }
 
 std::string load_error(const std::string& name, const json& params) {

@@ -196,7 +196,7 @@ TextureTables build_texture_tables(const Scene& scene) {
     if (m.reflectance_sampling.texcoord == 1 && !has_texcoord1) no_texcoord1.push_back("'" + name + "'");
     t.material_reflectance[mi] = int(t.records.size());
     t.records.push_back(texture_record(tex, m.reflectance_sampling, offset, levels, has_texcoord1));
-    t.uses.push_back({m.reflectance_texture, name});
+    t.uses.push_back({m.reflectance_texture, name, "reflectance"});
   }
   // emissiveTexture: a level-0 block of the texels' uplift (factor 1: the emission spectrum
   // holds emissiveFactor), one per texture, and a record per emissive material
