@@ -41,12 +41,12 @@ TEST(SceneTables, TextureWarningNamesTheMaterials) {
   EXPECT_EQ(build_scene_tables(s).textures.records.size(), 1u);
   add_quad(s, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, add_material(s, textured("brass", MaterialType::kConductor)));
   EXPECT_EQ(texture_warning(build_scene_tables(s)),
-            "base colour textures are rendered on diffuse materials only: material 'brass' (conductor) uses its "
+            "base colour textures are rendered on diffuse materials and glTF metals only: material 'brass' (conductor) uses its "
             "baseColorFactor only");
   for (const char* n : {"a", "b", "c", "d", "e", "f"})
     add_quad(s, {0, 0, 2}, {1, 0, 2}, {1, 1, 2}, {0, 1, 2}, add_material(s, textured(n, MaterialType::kConductor)));
   EXPECT_EQ(texture_warning(build_scene_tables(s)),
-            "base colour textures are rendered on diffuse materials only: materials 'brass' (conductor), 'a' "
+            "base colour textures are rendered on diffuse materials and glTF metals only: materials 'brass' (conductor), 'a' "
             "(conductor), 'b' (conductor), 'c' (conductor), 'd' (conductor) and 2 more use their baseColorFactor only");
 }
 

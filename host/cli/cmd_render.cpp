@@ -119,7 +119,7 @@ std::vector<OptionDoc> render_options() {
        "devices and wavefront elsewhere (docs/architecture.md); the image is the same"},
       {"--samples-per-run", "N", "8 on CPU devices, else 1",
        "samples of a pixel drawn together in one run of the path pool (1..64), added to the film one after "
-       "another while the pixel's part of it is in the cache; not with fluorescent paths or --aov (1); the image is the same"},
+       "another while the pixel's part of it is in the cache; not with --aov (1); the image is the same"},
       {"--local-size", "N", "64",
        "OpenCL work-group size of the launches (at most what the device allows for each kernel; the "
        "fluorescent kernels may use less)"},

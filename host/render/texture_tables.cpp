@@ -354,7 +354,7 @@ TextureTables build_texture_tables(const Scene& scene) {
                            (names.size() > 1 ? " ignore them" : " ignores them"));
   }
   if (!not_diffuse.empty())
-    t.warnings.push_back("base colour textures are rendered on diffuse materials only: material" +
+    t.warnings.push_back("base colour textures are rendered on diffuse materials and glTF metals only: material" +
                          std::string(not_diffuse.size() > 1 ? "s " : " ") + name_list(not_diffuse) +
                          (not_diffuse.size() > 1 ? " use their" : " uses its") + " baseColorFactor only");
   if (!no_texcoord1.empty())

@@ -17,7 +17,8 @@ struct TextureTables {
   std::vector<int> material_texture;   // per material: its record, -1 for none
   std::vector<int> material_normal;    // per material: its normalTexture's record (level 0), -1 for none
   // per vertex, 4 floats (xyz, w the bitangent's sign) when a material has a normal map:
-  // TANGENT where the file gives it, else generated from the texture coordinates
+  // Scene::tangents: TANGENT where the file gives it, else MikkTSpace's (scene/tangent_space.h, which
+  // the loader runs, splitting the vertices mirrored UV islands share)
   std::vector<float> tangents;
   std::vector<int> material_emission;  // per material: its emissiveTexture's record (level 0), -1 for none
   // per material: its STOKES_material reflectance_texture's record (factor 1, with mip levels), -1 for none
