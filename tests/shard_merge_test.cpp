@@ -2,7 +2,10 @@
 // merged equal the unsharded render within float rounding, in any order; images that do
 // not belong together are refused naming the differing setting; an interrupted shard
 // counts with the samples it has.
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
 #include <gtest/gtest.h>
+#include <stb/stb_image.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,6 +17,7 @@
 #include "film/exr_reader.h"
 #include "film/film.h"
 #include "film/film_merge.h"
+#include "spectra/colour.h"
 #include "support/run_command.h"
 
 namespace stokes {
@@ -357,6 +361,89 @@ TEST(ShardMerge, ShardsWithBorrowedBandsMergeIntoTheUnshardedRender) {
   ASSERT_EQ(m.image.band_coverage.size(), full.image.band_coverage.size());
   for (size_t i = 0; i < m.image.band_coverage.size(); ++i)
     ASSERT_NEAR(m.image.band_coverage[i], full.image.band_coverage[i], 1e-5) << "coverage value " << i;
+}
+
+// Camera raw colour (a STOKES_camera "response": film/camera_response.h): the R, G, B of
+// the shards are the camera's raw channels (stokes:rgb says so, no chromaticities), not
+// linear sRGB. The merge keeps them so: the merged file is camera raw like the unsharded
+// render (its R, G, B equal within float rounding, no chromaticities, the same stokes:rgb)
+// and its preview is the camera raw preview under the response's white balance, as the
+// render's is. A shard whose R, G, B mean something else is refused, naming both files.
+bool has_chromaticities(const fs::path& exr) {
+  Imf::InputFile file(exr.c_str());
+  return file.header().find("chromaticities") != file.header().end();
+}
+
+std::vector<unsigned char> png_pixels(const fs::path& png, int* w, int* h) {
+  int n = 0;
+  unsigned char* px = stbi_load(png.c_str(), w, h, &n, 3);
+  if (!px) return {};
+  std::vector<unsigned char> v(px, px + size_t(*w) * size_t(*h) * 3);
+  stbi_image_free(px);
+  return v;
+}
+
+TEST(ShardMerge, CameraRawShardsMergeAsCameraRaw) {
+  TempDir dir("stokes-shard-raw");
+  // box_response.gltf (R 500-600, G 400-500, B 600-700 nm over a unit emitter: about 100
+  // each) with a white balance, so that its preview differs from an sRGB one
+  std::string text;
+  {
+    std::ifstream in(fs::path(STOKES_TEST_DATA_DIR) / "polcam" / "box_response.gltf");
+    text.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const std::string key = "\"response\": {";
+  const size_t at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + key.size(), "\"white_balance\": [1.5, 1, 0.5], ");
+  const fs::path scene = dir / "raw.gltf";
+  std::ofstream(scene) << text;
+  const std::string args = " --res 8x8 --spp 4 --exposure -8 --quiet";
+  auto r = stokes("render " + quote(scene) + " -o " + quote(dir / "full.exr") + args);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (int i = 0; i < 2; ++i) {
+    r = stokes("render " + quote(scene) + " -o " + quote(dir / ("s" + std::to_string(i) + ".exr")) + args +
+               " --shard " + std::to_string(i) + "/2");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  ASSERT_FALSE(has_chromaticities(dir / "full.exr"));
+  r = stokes("merge " + quote(dir / "s1.exr") + " " + quote(dir / "s0.exr") + " -o " + quote(dir / "m.exr") +
+             " --exposure -8 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  expect_same_image(dir / "m.exr", dir / "full.exr");
+  EXPECT_FALSE(has_chromaticities(dir / "m.exr")) << "the merged R, G, B are camera raw, not sRGB";
+  const ExrImage full = read_exr(dir / "full.exr"), m = read_exr(dir / "m.exr");
+  EXPECT_EQ(m.image.metadata.at("stokes:rgb"), full.image.metadata.at("stokes:rgb"));
+  EXPECT_EQ(m.image.metadata.at("stokes:rgb").substr(0, 11), "camera raw:");
+  EXPECT_EQ(m.image.metadata.at("stokes:previewWhiteBalance"), full.image.metadata.at("stokes:previewWhiteBalance"));
+  // the previews: white balanced alike (float rounding apart: one level at most)
+  int w = 0, h = 0, w2 = 0, h2 = 0;
+  const std::vector<unsigned char> a = png_pixels(dir / "full.png", &w, &h), b = png_pixels(dir / "m.png", &w2, &h2);
+  ASSERT_EQ(a.size(), 8u * 8u * 3u);
+  ASSERT_EQ(b.size(), a.size());
+  int worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(int(a[i]) - int(b[i])));
+  EXPECT_LE(worst, 1) << "the merged preview is not the camera raw preview of the render";
+  EXPECT_GT(int(a[0]) - int(a[2]), 40) << "the white balance (R 1.5, B 0.5) shows in the preview";
+
+  // a shard whose R, G, B are linear sRGB (no stokes:rgb, XYZ from them) does not merge with
+  // a camera raw one: named with both files
+  ExrImage srgb = read_exr(dir / "s1.exr");
+  srgb.image.metadata.erase("stokes:rgb");
+  srgb.image.metadata.erase("stokes:previewWhiteBalance");
+  srgb.layers.rgb.clear();
+  for (size_t p = 0; p < srgb.image.pixel_count(); ++p) {
+    const Vec3d x = linear_srgb_to_xyz({srgb.rgb[3 * p], srgb.rgb[3 * p + 1], srgb.rgb[3 * p + 2]});
+    for (size_t c = 0; c < 3; ++c) srgb.image.xyz[3 * p + c] = float(x[c]);
+  }
+  write_exr(dir / "srgb.exr", srgb.image, srgb.layers);
+  ASSERT_TRUE(has_chromaticities(dir / "srgb.exr"));
+  r = stokes("merge " + quote(dir / "s0.exr") + " " + quote(dir / "srgb.exr") + " -o " + quote(dir / "bad.exr"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("stokes:rgb"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("s0.exr"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("srgb.exr"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.exr"));
 }
 
 }  // namespace

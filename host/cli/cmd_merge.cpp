@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/outputs.h"
 #include "common/error.h"
+#include "film/camera_response.h"
 #include "film/exr_metadata.h"
 #include "film/exr_reader.h"
 #include "film/film.h"
@@ -94,6 +96,33 @@ std::vector<uint32_t> take_pixel_samples(const fs::path& p, ExrImage& im) {
   return n;
 }
 
+// The gains of a camera raw image's preview (its attribute stokes:previewWhiteBalance, as
+// the render wrote it; none: 1).
+std::vector<double> preview_white_balance(const fs::path& p, const FilmImage& im) {
+  std::vector<double> gains;
+  auto it = im.metadata.find(kPreviewWhiteBalanceAttribute);
+  if (it == im.metadata.end()) return gains;
+  std::istringstream in(it->second);
+  std::string word;
+  while (in >> word) {
+    size_t used = 0;
+    double g = 0.0;
+    try {
+      g = std::stod(word, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != word.size() || !(g > 0.0 && g <= 1e6) || gains.size() == 3)
+      throw InputError(p.string() + ": attribute " + kPreviewWhiteBalanceAttribute + " '" + it->second +
+                       "' is not 1 or 3 gains in (0, 1e+06]");
+    gains.push_back(g);
+  }
+  if (gains.size() != 1 && gains.size() != 3)
+    throw InputError(p.string() + ": attribute " + kPreviewWhiteBalanceAttribute + " '" + it->second +
+                     "' is not 1 or 3 gains in (0, 1e+06]");
+  return gains;
+}
+
 // The extra channels in the first image's order (reordered to it).
 void order_channels_like(const ExrLayers& first, ExrLayers& l) {
   std::vector<std::pair<std::string, std::vector<float>>> sorted;
@@ -161,6 +190,7 @@ int cmd_merge(const std::vector<std::string>& argv) {
       first.image.band_coverage.assign(first.image.band_coverage.empty() ? 0 : 1, 0.0f);
       first.image.xyz.clear();
       first.rgb.clear();
+      first.layers.rgb.clear();
       for (auto& s : first.layers.stokes) s.assign(s.empty() ? 0 : 1, 0.0f);
       for (auto& c : first.layers.channels) c.second.clear();
     }
@@ -174,9 +204,15 @@ int cmd_merge(const std::vector<std::string>& argv) {
   film.metadata["stokes:merged"] = merged;
   film.metadata.erase("stokes:shard");
   if (!devices.empty()) film.metadata["stokes:device"] = devices;
+  // camera raw R, G, B (layers.rgb) are written as they are, and previewed as the render
+  // previews them (cli/sensor_outputs.h)
+  const std::vector<double> gains = layers.rgb.empty() ? std::vector<double>{} : preview_white_balance(inputs[0], film);
   write_exr(out, film, layers);
   try {
-    write_png_preview(png, film, exposure);
+    if (layers.rgb.empty())
+      write_png_preview(png, film, exposure);
+    else
+      write_camera_raw_preview(png, film.width, film.height, layers.rgb, exposure, gains);
   } catch (...) {
     std::error_code ec;
     fs::remove(out, ec);

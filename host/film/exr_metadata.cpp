@@ -101,7 +101,8 @@ const std::vector<std::string>& merge_identity_keys() {
   static const std::vector<std::string> keys = {
       "stokes:scene",        "stokes:sceneHash",    "stokes:version", "stokes:seed",
       "stokes:wavelengths",  "stokes:maxDepth",     "stokes:polarization", "stokes:fluorescence",
-      "stokes:camera",       "stokes:filters",      "stokes:pixelFilter", "stokes:clamp"};
+      "stokes:camera",       "stokes:filters",      "stokes:pixelFilter", "stokes:clamp",
+      kRgbAttribute};
   return keys;
 }
 

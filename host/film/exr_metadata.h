@@ -9,7 +9,7 @@
 //                        of one render are parts of it;
 //   stokes:scene, stokes:sceneHash, stokes:version, stokes:seed, stokes:wavelengths,
 //   stokes:maxDepth, stokes:polarization, stokes:fluorescence, stokes:camera,
-//   stokes:filters, stokes:pixelFilter, stokes:clamp (and the writer's stokes:bands and the image's
+//   stokes:filters, stokes:pixelFilter, stokes:clamp, stokes:rgb (and the writer's stokes:bands and the image's
 //   size and channels): what must agree for a merge (merge_identity_keys);
 //   stokes:shard "I/N", stokes:merged (what a merge combined), stokes:device.
 #include <ImfHeader.h>
@@ -25,6 +25,11 @@
 namespace stokes {
 
 inline constexpr const char* kSampleRangesAttribute = "stokes:sampleRanges";
+// What the R, G, B channels are when they are not linear sRGB of the image's XYZ (camera
+// raw colour: "camera raw: ..."; the file then has no chromaticities); absent for sRGB.
+inline constexpr const char* kRgbAttribute = "stokes:rgb";
+// The gains of a camera raw preview (its white balance), "G1 G2 G3" or "G".
+inline constexpr const char* kPreviewWhiteBalanceAttribute = "stokes:previewWhiteBalance";
 // A channel written only when some pixel dropped samples for a non-finite value
 // (FilmCounters): the samples each pixel kept, what its means are over; stokes merge
 // weights each pixel by it (without it, every pixel by stokes:samplesPerPixel).

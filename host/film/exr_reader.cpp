@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "film/band_estimator.h"
+#include "film/exr_metadata.h"
 #include "spectra/colour.h"
 
 namespace stokes {
@@ -147,9 +148,15 @@ ExrImage read_exr(const std::filesystem::path& path) {
   } catch (const std::exception& e) {
     bad(path, e.what());
   }
-  // the writer's R, G, B are linear sRGB of XYZ: back to XYZ (float rounding apart)
   const size_t npix = img.pixel_count();
-  img.xyz.resize(npix * 3);
+  img.xyz.assign(npix * 3, 0.0f);
+  // R, G, B that are not sRGB (camera raw: cli/sensor_outputs.h) are kept as they are; the
+  // file holds no XYZ of them
+  if (img.metadata.count(kRgbAttribute)) {
+    out.layers.rgb = out.rgb;
+    return out;
+  }
+  // the writer's R, G, B are linear sRGB of XYZ: back to XYZ (float rounding apart)
   for (size_t p = 0; p < npix; ++p) {
     const Vec3d x = linear_srgb_to_xyz({out.rgb[3 * p], out.rgb[3 * p + 1], out.rgb[3 * p + 2]});
     for (int c = 0; c < 3; ++c) img.xyz[3 * p + size_t(c)] = float(x[size_t(c)]);

@@ -12,14 +12,17 @@ namespace stokes {
 
 struct ExrImage {
   // s0 and the band layout, band_coverage from the channels stokes.coverage.<λ>nm (empty
-  // when the file has none); xyz from the file's linear sRGB (R, G, B); samples_per_pixel,
+  // when the file has none); xyz from the file's linear sRGB (R, G, B), or 0 when they are
+  // not sRGB (the attribute stokes:rgb says what they are: camera raw colour, whose XYZ
+  // the file does not hold); samples_per_pixel,
   // samples_requested and counters from their attributes; metadata: every other
   // "stokes:*" string attribute (stokes:sampleRanges included).
   FilmImage image;
   // S1..S3 per band (when the file has them), every further float channel (S1.R, ...),
-  // the polarisation handedness.
+  // the polarisation handedness; rgb: the R, G, B when they are not sRGB (stokes:rgb), so
+  // that writing the image again writes them as they are (film/film.h).
   ExrLayers layers;
-  // linear sRGB as read (3 floats per pixel), for comparisons without the conversion
+  // R, G, B as read (3 floats per pixel), for comparisons without the conversion
   std::vector<float> rgb;
 };
 

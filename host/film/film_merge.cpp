@@ -21,6 +21,8 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
     throw std::invalid_argument("FilmAccumulator: per-pixel sample counts of the wrong size");
   for (const auto& [name, data] : l.channels)
     if (data.size() != npix) throw std::invalid_argument("FilmAccumulator: channel " + name + " has the wrong size");
+  if (!l.rgb.empty() && l.rgb.size() != npix * 3)
+    throw std::invalid_argument("FilmAccumulator: an image's camera raw RGB has the wrong size");
   if (images_ == 0) {
     first_ = FilmImage{};
     first_.width = im.width;
@@ -32,6 +34,7 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
     s0_.assign(im.s0.size(), 0.0);
     coverage_.assign(im.band_coverage.empty() ? 0 : im.s0.size(), 0.0);
     xyz_.assign(im.xyz.size(), 0.0);
+    rgb_.assign(l.rgb.size(), 0.0);
     weights_.assign(npix, 0.0);
     for (int s = 0; s < 3; ++s) stokes_[s].assign(l.stokes[size_t(s)].size(), 0.0);
     channels_.clear();
@@ -52,6 +55,8 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
       throw std::invalid_argument("FilmAccumulator: the images differ in size or bands");
     if (im.band_coverage.empty() != coverage_.empty())
       throw std::invalid_argument("FilmAccumulator: only some images have the bands' coverage");
+    if (l.rgb.empty() != rgb_.empty())
+      throw std::invalid_argument("FilmAccumulator: only some images have camera raw RGB");
     for (int s = 0; s < 3; ++s)
       if (l.stokes[size_t(s)].size() != stokes_[s].size())
         throw std::invalid_argument("FilmAccumulator: the images differ in their Stokes components");
@@ -78,6 +83,8 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
     if (cov)
       for (size_t k = 0; k < size_t(nb); ++k) coverage_[p * nb + k] += w * double(cov[k]);
     for (size_t k = 0; k < 3; ++k) xyz_[p * 3 + k] += w * im.xyz[p * 3 + k];
+    if (!rgb_.empty())
+      for (size_t k = 0; k < 3; ++k) rgb_[p * 3 + k] += w * l.rgb[p * 3 + k];
     for (int s = 0; s < 3; ++s)
       if (!stokes_[s].empty())
         for (size_t k = 0; k < size_t(nb); ++k)
@@ -121,6 +128,7 @@ FilmImage FilmAccumulator::result(ExrLayers* layers) const {
   out.xyz = mean(xyz_, 3);
   if (layers) {
     *layers = first_layers_;
+    layers->rgb = mean(rgb_, 3);
     for (int s = 0; s < 3; ++s)
       layers->stokes[size_t(s)] = stokes_[s].empty() ? std::vector<float>{} : bands(stokes_[s]);
     for (size_t c = 0; c < channels_.size(); ++c) {

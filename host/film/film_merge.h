@@ -24,9 +24,11 @@ class FilmAccumulator {
   // `pixel_samples`: the samples each pixel of the image kept (film/film.h: some may be
   // dropped for a non-finite value); empty: image.samples_per_pixel for every pixel.
   // samples_per_pixel, samples_requested and the counters are summed; bands, size,
-  // metadata and the polarisation handedness come from the first image. Throws
-  // std::invalid_argument when the image differs from the first in size, bands, channels
-  // or in having the bands' coverage (callers check and name the difference first).
+  // metadata and the polarisation handedness come from the first image; the R, G, B that
+  // are not sRGB (layers.rgb: camera raw) are averaged like the rest. Throws
+  // std::invalid_argument when the image differs from the first in size, bands, channels,
+  // in having the bands' coverage or in having such R, G, B (callers check and name the
+  // difference first).
   void add(const FilmImage& image, const ExrLayers& layers, const std::vector<uint32_t>& pixel_samples = {});
   bool empty() const { return images_ == 0; }
   // The weighted mean; `layers` receives S1..S3 and the extra channels.
@@ -39,6 +41,7 @@ class FilmAccumulator {
   FilmImage first_;  // size, bands, metadata, counts (no pixels)
   ExrLayers first_layers_;  // names, handedness (no pixels)
   std::vector<double> s0_, coverage_, xyz_, weights_;  // coverage_ empty: images without it
+  std::vector<double> rgb_;  // layers.rgb's sums (empty: the images' R, G, B are sRGB of XYZ)
   std::vector<double> stokes_[3];
   std::vector<std::vector<double>> channels_;
   // per channel: the index of kAovHitsChannel for --aov's channels (weighted by the first
