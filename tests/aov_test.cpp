@@ -126,6 +126,57 @@ TEST(Aov, SphereNormalsAndDepthsAgreeWithItsGeometry) {
   EXPECT_EQ(0, std::memcmp(f.xyz.data(), g.xyz.data(), f.xyz.size() * sizeof(float)));
 }
 
+// stokes.firstHits is the fraction of the samples drawn (the passes: FilmSums::
+// samples_per_pixel) whose camera ray hit a surface, counted where the ray first hits
+// (kernels/aov.h), before the sample's radiance is known: a sample dropped later for a
+// non-finite value still counts, in the hits as in the samples drawn, so the fraction is
+// not that of the samples kept. The sphere made an emitter of 3e38 (infinite once divided
+// by the wavelength pdf: every sample that sees it is dropped, so the pixels on it keep
+// none): the first hits and N, Z are those of the diffuse sphere (the same camera rays),
+// bit for bit, 1 on the sphere and 0 around it, whatever the pixel kept.
+TEST(Aov, FirstHitsCountTheSamplesDrawnWhateverTheFilmDropped) {
+  Scene hot = sphere_scene();
+  hot.materials[0] = emitter(Spectrum::constant(3e38), true);
+  Renderer a(test_device(), sphere_scene(), settings(true)), b(test_device(), hot, settings(true));
+  for (int i = 0; i < 4; ++i) {
+    a.render_pass();
+    b.render_pass();
+  }
+  ExrLayers la, lb;
+  a.film(&la);
+  b.film(&lb);
+  EXPECT_EQ(a.film_counters().nonfinite_samples, 0u);
+  const uint64_t dropped = b.film_counters().nonfinite_samples;
+  EXPECT_GT(dropped, 32u * 32u) << "the hot environment drops samples";
+  auto ca = channels(la), cb = channels(lb);
+  // pixels on the sphere (every sample hit) that kept fewer than the 4 samples drawn
+  const std::vector<uint32_t> kept = b.sample_counts();
+  size_t lost = 0, lost_all = 0;
+  for (size_t p = 0; p < kept.size(); ++p)
+    if (cb[kAovHitsChannel].size() == kept.size() && cb[kAovHitsChannel][p] == 1.0f) {
+      lost += kept[p] < 4u;
+      lost_all += kept[p] == 0u;
+    }
+  EXPECT_GT(lost, 300u);
+  EXPECT_EQ(lost_all, lost) << "the pixels on the sphere keep no sample";
+  for (const char* name : {"N.X", "N.Y", "N.Z", "Z", kAovHitsChannel}) {
+    ASSERT_EQ(ca[name].size(), 32u * 32u) << name;
+    ASSERT_EQ(cb[name].size(), 32u * 32u) << name;
+    EXPECT_EQ(0, std::memcmp(ca[name].data(), cb[name].data(), ca[name].size() * sizeof(float))) << name;
+  }
+  const std::vector<float>& hits = cb[kAovHitsChannel];
+  size_t all = 0, none = 0;
+  for (float h : hits) {
+    EXPECT_TRUE(h == 0.0f || h == 0.25f || h == 0.5f || h == 0.75f || h == 1.0f) << h << ": not k of 4 samples";
+    all += h == 1.0f;
+    none += h == 0.0f;
+  }
+  EXPECT_GT(all, 300u);
+  EXPECT_GT(none, 50u);
+  EXPECT_EQ(hits[16 * 32 + 16], 1.0f);
+  EXPECT_EQ(hits[0], 0.0f);
+}
+
 std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
 CommandResult stokes(const std::string& args) { return run_command(quote(stokes_cli()) + " " + args); }
 

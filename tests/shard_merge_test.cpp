@@ -11,8 +11,10 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
+#include "film/band_estimator.h"
 #include "film/exr_metadata.h"
 #include "film/exr_reader.h"
 #include "film/film.h"
@@ -282,6 +284,51 @@ TEST(ShardMerge, PixelsThatDroppedSamplesAreWeightedByTheSamplesTheyKept) {
   ASSERT_EQ(m.layers.channels.size(), 1u);
   EXPECT_EQ(m.layers.channels[0].first, kPixelSamplesChannel);
   EXPECT_EQ(m.layers.channels[0].second, (std::vector<float>{3.0f, 4.0f}));
+}
+
+// --aov's first hits (film/band_estimator.h) are counted where a camera ray first hits
+// (kernels/aov.h), before the sample's radiance is known: a sample dropped later for a
+// non-finite value still counts. stokes.firstHits is the fraction of the samples drawn
+// (stokes:samplesPerPixel) whose camera ray hit, and N, Z the means over those hits, so a
+// merge weights stokes.firstHits by the samples drawn and N, Z by the hits (samples drawn
+// × firstHits), not by the samples the pixel kept (stokes.samples). Written directly:
+// pixel 0 of a.exr drew 2 samples, 1 hit (N.X 1) and one sample (another) was dropped;
+// b.exr's drew 2, both hit (N.X 0), none dropped; pixel 1 of a.exr dropped both samples
+// (both hit, N.X 0.5), b.exr's drew 2 that missed.
+TEST(ShardMerge, FirstHitsMergeOverTheSamplesDrawnNotTheSamplesKept) {
+  TempDir dir("stokes-shard-first-hits");
+  auto shard = [&](const std::string& name, uint64_t first, std::vector<float> kept, std::vector<float> hits,
+                   std::vector<float> nx, uint64_t dropped) {
+    FilmImage img;
+    img.width = 2;
+    img.height = 1;
+    img.bands = BandLayout::parse("400:700:100");
+    img.s0.assign(2 * 3, 1.0f);
+    img.xyz.assign(2 * 3, 1.0f);
+    img.samples_per_pixel = img.samples_requested = 2;
+    img.counters.nonfinite_samples = dropped;
+    img.metadata[kSampleRangesAttribute] = SampleRanges(first, first + 2).spec();
+    ExrLayers layers;
+    layers.channels.emplace_back("N.X", nx);
+    layers.channels.emplace_back(kAovHitsChannel, hits);
+    if (dropped) layers.channels.emplace_back(kPixelSamplesChannel, kept);
+    write_exr(dir / name, img, layers);
+  };
+  shard("a.exr", 0, {1.0f, 0.0f}, {0.5f, 1.0f}, {1.0f, 0.5f}, 3);
+  shard("b.exr", 2, {2.0f, 2.0f}, {1.0f, 0.0f}, {0.0f, 0.0f}, 0);
+  const auto r = stokes("merge " + quote(dir / "a.exr") + " " + quote(dir / "b.exr") + " -o " + quote(dir / "m.exr"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const ExrImage m = read_exr(dir / "m.exr");
+  std::map<std::string, std::vector<float>> c;
+  for (const auto& [name, v] : m.layers.channels) c[name] = v;
+  ASSERT_EQ(c.count(kAovHitsChannel) + c.count("N.X"), 2u);
+  // pixel 0: 3 of the 4 samples drawn hit, N.X (1 + 0 + 0) / 3; pixel 1: 2 of 4, N.X 0.5
+  EXPECT_FLOAT_EQ(c[kAovHitsChannel][0], 0.75f);
+  EXPECT_FLOAT_EQ(c["N.X"][0], 1.0f / 3.0f);
+  EXPECT_FLOAT_EQ(c[kAovHitsChannel][1], 0.5f);
+  EXPECT_FLOAT_EQ(c["N.X"][1], 0.5f);
+  // the radiance stays the mean over the samples kept
+  EXPECT_EQ(c[kPixelSamplesChannel], (std::vector<float>{3.0f, 2.0f}));
 }
 
 // The bands are a ratio estimate (film/band_estimator.h): a merge combines each image's

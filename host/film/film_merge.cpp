@@ -43,12 +43,13 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
       if (l.channels[c].first == kAovHitsChannel) hits = int(c);
     aov_weight_.clear();
     aov_sums_.clear();
-    for (const auto& [name, data] : l.channels) {
+    for (size_t c = 0; c < l.channels.size(); ++c) {
+      const std::string& name = l.channels[c].first;
       first_layers_.channels.emplace_back(name, std::vector<float>{});
       channels_.emplace_back(npix, 0.0);
-      const bool aov = hits >= 0 && is_aov_channel(name);
-      aov_weight_.push_back(aov ? hits : -1);
-      aov_sums_.emplace_back(aov ? npix : 0, 0.0);
+      const int kind = hits < 0 ? -1 : int(c) == hits ? kFirstHits : is_aov_channel(name) ? hits : -1;
+      aov_weight_.push_back(kind);
+      aov_sums_.emplace_back(kind == -1 ? 0 : npix, 0.0);
     }
   } else {
     if (im.width != first_.width || im.height != first_.height || im.bands.spec() != first_.bands.spec())
@@ -72,6 +73,17 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
   first_.counters.nonfinite_samples += im.counters.nonfinite_samples;
   first_.counters.invalid_rays += im.counters.invalid_rays;
   for (size_t p = 0; p < npix; ++p) {
+    // --aov's channels: counted where a camera ray first hits (kernels/aov.h), over every
+    // sample drawn, a dropped one included: the first hits are a fraction of the samples
+    // drawn (weighted by those), N.X .. Z means over the hits (weighted by their count,
+    // samples drawn × first hits; a pixel none of whose samples hit adds nothing)
+    const double drawn = double(im.samples_per_pixel);
+    for (size_t c = 0; c < channels_.size(); ++c) {
+      if (aov_weight_[c] == -1) continue;
+      const double wc = aov_weight_[c] == kFirstHits ? drawn : drawn * double(l.channels[size_t(aov_weight_[c])].second[p]);
+      if (wc > 0.0) channels_[c][p] += wc * l.channels[c].second[p];
+      aov_sums_[c][p] += wc;
+    }
     const double w = double(pixel_samples.empty() ? im.samples_per_pixel : pixel_samples[p]);
     if (w == 0.0) continue;
     weights_[p] += w;
@@ -89,13 +101,8 @@ void FilmAccumulator::add(const FilmImage& im, const ExrLayers& l, const std::ve
       if (!stokes_[s].empty())
         for (size_t k = 0; k < size_t(nb); ++k)
           stokes_[s][p * nb + k] += w * unbiased(l.stokes[size_t(s)][p * nb + k], k);
-    for (size_t c = 0; c < channels_.size(); ++c) {
-      // --aov's N.X .. Z: means over the samples that hit a surface, weighted by those
-      // (kAovHitsChannel; a pixel none of whose samples hit adds nothing)
-      const double wc = aov_weight_[c] >= 0 ? w * double(l.channels[size_t(aov_weight_[c])].second[p]) : w;
-      if (wc > 0.0) channels_[c][p] += wc * l.channels[c].second[p];
-      if (aov_weight_[c] >= 0) aov_sums_[c][p] += wc;
-    }
+    for (size_t c = 0; c < channels_.size(); ++c)  // the other channels: over the samples kept
+      if (aov_weight_[c] == -1) channels_[c][p] += w * l.channels[c].second[p];
   }
 }
 
@@ -132,11 +139,11 @@ FilmImage FilmAccumulator::result(ExrLayers* layers) const {
     for (int s = 0; s < 3; ++s)
       layers->stokes[size_t(s)] = stokes_[s].empty() ? std::vector<float>{} : bands(stokes_[s]);
     for (size_t c = 0; c < channels_.size(); ++c) {
-      if (aov_weight_[c] < 0) {
+      if (aov_weight_[c] == -1) {
         layers->channels[c].second = mean(channels_[c], 1);
         continue;
       }
-      std::vector<float>& v = layers->channels[c].second;  // over the first hits
+      std::vector<float>& v = layers->channels[c].second;  // over the samples drawn or the first hits
       v.resize(npix);
       for (size_t p = 0; p < npix; ++p)
         v[p] = aov_sums_[c][p] > 0.0 ? float(channels_[c][p] / aov_sums_[c][p])

@@ -23,6 +23,7 @@ class FilmAccumulator {
  public:
   // `pixel_samples`: the samples each pixel of the image kept (film/film.h: some may be
   // dropped for a non-finite value); empty: image.samples_per_pixel for every pixel.
+  // (--aov's channels count every sample drawn, image.samples_per_pixel: kernels/aov.h.)
   // samples_per_pixel, samples_requested and the counters are summed; bands, size,
   // metadata and the polarisation handedness come from the first image; the R, G, B that
   // are not sRGB (layers.rgb: camera raw) are averaged like the rest. Throws
@@ -44,8 +45,11 @@ class FilmAccumulator {
   std::vector<double> rgb_;  // layers.rgb's sums (empty: the images' R, G, B are sRGB of XYZ)
   std::vector<double> stokes_[3];
   std::vector<std::vector<double>> channels_;
-  // per channel: the index of kAovHitsChannel for --aov's channels (weighted by the first
-  // hits: film/band_estimator.h), else -1; and the sums of those weights
+  // per channel: the index of kAovHitsChannel for --aov's N.X .. Z (weighted by the first
+  // hits: film/band_estimator.h), kFirstHits for kAovHitsChannel itself (weighted by the
+  // samples drawn, a dropped one included), else -1 (weighted by the samples kept); and the
+  // sums of those weights
+  static constexpr int kFirstHits = -2;
   std::vector<int> aov_weight_;
   std::vector<std::vector<double>> aov_sums_;
 };
