@@ -86,7 +86,9 @@ std::vector<double> unbiased_bands(const std::vector<float>& bands, const FilmIm
 // resolve_film writes from them: N.X, N.Y, N.Z (the mean shading normal, world space, not
 // renormalised), Z (the mean camera-space depth), each over the pixel's samples whose camera
 // ray hit a surface (N 0 and Z +infinity where none did), and kAovHitsChannel, the fraction
-// of the pixel's samples that did (what stokes merge weights N and Z by).
+// of the pixel's samples that did (what stokes merge weights N and Z by). Both count every
+// sample drawn (FilmSums::samples_per_pixel), one dropped later for a non-finite value
+// included: the first hit is added before the sample's radiance is known (kernels/aov.h).
 constexpr int kAovFloats = 5;
 inline constexpr const char* kAovHitsChannel = "stokes.firstHits";
 bool is_aov_channel(const std::string& name);  // N.X, N.Y, N.Z or Z
