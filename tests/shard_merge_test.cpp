@@ -2,18 +2,24 @@
 // merged equal the unsharded render within float rounding, in any order; images that do
 // not belong together are refused naming the differing setting; an interrupted shard
 // counts with the samples it has.
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
 #include <gtest/gtest.h>
+#include <stb/stb_image.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
+#include "film/band_estimator.h"
 #include "film/exr_metadata.h"
 #include "film/exr_reader.h"
 #include "film/film.h"
 #include "film/film_merge.h"
+#include "spectra/colour.h"
 #include "support/run_command.h"
 
 namespace stokes {
@@ -280,6 +286,51 @@ TEST(ShardMerge, PixelsThatDroppedSamplesAreWeightedByTheSamplesTheyKept) {
   EXPECT_EQ(m.layers.channels[0].second, (std::vector<float>{3.0f, 4.0f}));
 }
 
+// --aov's first hits (film/band_estimator.h) are counted where a camera ray first hits
+// (kernels/aov.h), before the sample's radiance is known: a sample dropped later for a
+// non-finite value still counts. stokes.firstHits is the fraction of the samples drawn
+// (stokes:samplesPerPixel) whose camera ray hit, and N, Z the means over those hits, so a
+// merge weights stokes.firstHits by the samples drawn and N, Z by the hits (samples drawn
+// × firstHits), not by the samples the pixel kept (stokes.samples). Written directly:
+// pixel 0 of a.exr drew 2 samples, 1 hit (N.X 1) and one sample (another) was dropped;
+// b.exr's drew 2, both hit (N.X 0), none dropped; pixel 1 of a.exr dropped both samples
+// (both hit, N.X 0.5), b.exr's drew 2 that missed.
+TEST(ShardMerge, FirstHitsMergeOverTheSamplesDrawnNotTheSamplesKept) {
+  TempDir dir("stokes-shard-first-hits");
+  auto shard = [&](const std::string& name, uint64_t first, std::vector<float> kept, std::vector<float> hits,
+                   std::vector<float> nx, uint64_t dropped) {
+    FilmImage img;
+    img.width = 2;
+    img.height = 1;
+    img.bands = BandLayout::parse("400:700:100");
+    img.s0.assign(2 * 3, 1.0f);
+    img.xyz.assign(2 * 3, 1.0f);
+    img.samples_per_pixel = img.samples_requested = 2;
+    img.counters.nonfinite_samples = dropped;
+    img.metadata[kSampleRangesAttribute] = SampleRanges(first, first + 2).spec();
+    ExrLayers layers;
+    layers.channels.emplace_back("N.X", nx);
+    layers.channels.emplace_back(kAovHitsChannel, hits);
+    if (dropped) layers.channels.emplace_back(kPixelSamplesChannel, kept);
+    write_exr(dir / name, img, layers);
+  };
+  shard("a.exr", 0, {1.0f, 0.0f}, {0.5f, 1.0f}, {1.0f, 0.5f}, 3);
+  shard("b.exr", 2, {2.0f, 2.0f}, {1.0f, 0.0f}, {0.0f, 0.0f}, 0);
+  const auto r = stokes("merge " + quote(dir / "a.exr") + " " + quote(dir / "b.exr") + " -o " + quote(dir / "m.exr"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const ExrImage m = read_exr(dir / "m.exr");
+  std::map<std::string, std::vector<float>> c;
+  for (const auto& [name, v] : m.layers.channels) c[name] = v;
+  ASSERT_EQ(c.count(kAovHitsChannel) + c.count("N.X"), 2u);
+  // pixel 0: 3 of the 4 samples drawn hit, N.X (1 + 0 + 0) / 3; pixel 1: 2 of 4, N.X 0.5
+  EXPECT_FLOAT_EQ(c[kAovHitsChannel][0], 0.75f);
+  EXPECT_FLOAT_EQ(c["N.X"][0], 1.0f / 3.0f);
+  EXPECT_FLOAT_EQ(c[kAovHitsChannel][1], 0.5f);
+  EXPECT_FLOAT_EQ(c["N.X"][1], 0.5f);
+  // the radiance stays the mean over the samples kept
+  EXPECT_EQ(c[kPixelSamplesChannel], (std::vector<float>{3.0f, 2.0f}));
+}
+
 // The bands are a ratio estimate (film/band_estimator.h): a merge combines each image's
 // unbiased estimate s0 × coverage and its coverage (channels stokes.coverage.<λ>nm) and
 // resolves the ratio from the totals. Written directly: pixel 0's band 0 is 2 at coverage
@@ -357,6 +408,89 @@ TEST(ShardMerge, ShardsWithBorrowedBandsMergeIntoTheUnshardedRender) {
   ASSERT_EQ(m.image.band_coverage.size(), full.image.band_coverage.size());
   for (size_t i = 0; i < m.image.band_coverage.size(); ++i)
     ASSERT_NEAR(m.image.band_coverage[i], full.image.band_coverage[i], 1e-5) << "coverage value " << i;
+}
+
+// Camera raw colour (a STOKES_camera "response": film/camera_response.h): the R, G, B of
+// the shards are the camera's raw channels (stokes:rgb says so, no chromaticities), not
+// linear sRGB. The merge keeps them so: the merged file is camera raw like the unsharded
+// render (its R, G, B equal within float rounding, no chromaticities, the same stokes:rgb)
+// and its preview is the camera raw preview under the response's white balance, as the
+// render's is. A shard whose R, G, B mean something else is refused, naming both files.
+bool has_chromaticities(const fs::path& exr) {
+  Imf::InputFile file(exr.c_str());
+  return file.header().find("chromaticities") != file.header().end();
+}
+
+std::vector<unsigned char> png_pixels(const fs::path& png, int* w, int* h) {
+  int n = 0;
+  unsigned char* px = stbi_load(png.c_str(), w, h, &n, 3);
+  if (!px) return {};
+  std::vector<unsigned char> v(px, px + size_t(*w) * size_t(*h) * 3);
+  stbi_image_free(px);
+  return v;
+}
+
+TEST(ShardMerge, CameraRawShardsMergeAsCameraRaw) {
+  TempDir dir("stokes-shard-raw");
+  // box_response.gltf (R 500-600, G 400-500, B 600-700 nm over a unit emitter: about 100
+  // each) with a white balance, so that its preview differs from an sRGB one
+  std::string text;
+  {
+    std::ifstream in(fs::path(STOKES_TEST_DATA_DIR) / "polcam" / "box_response.gltf");
+    text.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const std::string key = "\"response\": {";
+  const size_t at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + key.size(), "\"white_balance\": [1.5, 1, 0.5], ");
+  const fs::path scene = dir / "raw.gltf";
+  std::ofstream(scene) << text;
+  const std::string args = " --res 8x8 --spp 4 --exposure -8 --quiet";
+  auto r = stokes("render " + quote(scene) + " -o " + quote(dir / "full.exr") + args);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (int i = 0; i < 2; ++i) {
+    r = stokes("render " + quote(scene) + " -o " + quote(dir / ("s" + std::to_string(i) + ".exr")) + args +
+               " --shard " + std::to_string(i) + "/2");
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  ASSERT_FALSE(has_chromaticities(dir / "full.exr"));
+  r = stokes("merge " + quote(dir / "s1.exr") + " " + quote(dir / "s0.exr") + " -o " + quote(dir / "m.exr") +
+             " --exposure -8 --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  expect_same_image(dir / "m.exr", dir / "full.exr");
+  EXPECT_FALSE(has_chromaticities(dir / "m.exr")) << "the merged R, G, B are camera raw, not sRGB";
+  const ExrImage full = read_exr(dir / "full.exr"), m = read_exr(dir / "m.exr");
+  EXPECT_EQ(m.image.metadata.at("stokes:rgb"), full.image.metadata.at("stokes:rgb"));
+  EXPECT_EQ(m.image.metadata.at("stokes:rgb").substr(0, 11), "camera raw:");
+  EXPECT_EQ(m.image.metadata.at("stokes:previewWhiteBalance"), full.image.metadata.at("stokes:previewWhiteBalance"));
+  // the previews: white balanced alike (float rounding apart: one level at most)
+  int w = 0, h = 0, w2 = 0, h2 = 0;
+  const std::vector<unsigned char> a = png_pixels(dir / "full.png", &w, &h), b = png_pixels(dir / "m.png", &w2, &h2);
+  ASSERT_EQ(a.size(), 8u * 8u * 3u);
+  ASSERT_EQ(b.size(), a.size());
+  int worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(int(a[i]) - int(b[i])));
+  EXPECT_LE(worst, 1) << "the merged preview is not the camera raw preview of the render";
+  EXPECT_GT(int(a[0]) - int(a[2]), 40) << "the white balance (R 1.5, B 0.5) shows in the preview";
+
+  // a shard whose R, G, B are linear sRGB (no stokes:rgb, XYZ from them) does not merge with
+  // a camera raw one: named with both files
+  ExrImage srgb = read_exr(dir / "s1.exr");
+  srgb.image.metadata.erase("stokes:rgb");
+  srgb.image.metadata.erase("stokes:previewWhiteBalance");
+  srgb.layers.rgb.clear();
+  for (size_t p = 0; p < srgb.image.pixel_count(); ++p) {
+    const Vec3d x = linear_srgb_to_xyz({srgb.rgb[3 * p], srgb.rgb[3 * p + 1], srgb.rgb[3 * p + 2]});
+    for (size_t c = 0; c < 3; ++c) srgb.image.xyz[3 * p + c] = float(x[c]);
+  }
+  write_exr(dir / "srgb.exr", srgb.image, srgb.layers);
+  ASSERT_TRUE(has_chromaticities(dir / "srgb.exr"));
+  r = stokes("merge " + quote(dir / "s0.exr") + " " + quote(dir / "srgb.exr") + " -o " + quote(dir / "bad.exr"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("stokes:rgb"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("s0.exr"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("srgb.exr"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.exr"));
 }
 
 }  // namespace
