@@ -144,10 +144,12 @@ inline void accumulate_fluorescent_path(int i, WAVEFRONT_PARAMS) {
     Lx[k] = path_radiance[COMP(0, k, i)];
   }
   crosstalk_weights(pool, i, flags, crosstalk, w);
+  ExcitationCells cells; /* the light side's grid positions, once for all N rows */
+  crosstalk_cells(i, flags, lx, fluorescence_table, materials, fluo_material, &cells);
   for (int k = 0; k < STOKES_NWL; ++k) {
     lambda[k] = fluo_lambda[LANE(k, i)];
-    crosstalk_load_row(pool, i, flags, k, lx, w, fluorescence_table, materials, fluo_lambda, crosstalk, fluo_material,
-                       row);
+    crosstalk_load_row(pool, i, flags, k, lx, &cells, w, fluorescence_table, materials, fluo_lambda, crosstalk,
+                       fluo_material, row);
     float s = 0.0f;
     for (int j = 0; j < STOKES_NWL; ++j) s += Lx[j] != 0.0f ? row[j] * Lx[j] : 0.0f; /* (no inf · 0) */
     light_side[k] = s;

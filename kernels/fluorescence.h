@@ -90,23 +90,52 @@ inline void excitation_sample_batch(global const float* table, global const Devi
   }
 }
 
-/* out_j = F(lx_j → lambda) · w_j for one camera wavelength and a light-side batch (the
- * lanes whose λ'_j lies outside the excitation grid give 0). */
+/* Where a light-side batch falls on the excitation grid (grid_locate): cell x[j] and
+ * fraction t[j], in[j] 0 for a wavelength off the grid (then x[j] = 0, t[j] = 0). They
+ * depend on the batch alone, so they are found once for all the rows of its crosstalk
+ * (crosstalk_row). (Filled through a pointer: a struct return leaves
+ * llvm.experimental.noalias.scope.decl behind, which Oclgrind cannot run.) */
+typedef struct {
+  int x[STOKES_NWL];
+  float t[STOKES_NWL];
+  int in[STOKES_NWL];
+} ExcitationCells;
+
+inline void excitation_locate(global const float* table, global const DeviceMaterial* m, const float* lx,
+                              ExcitationCells* cells) {
+  global const float* block = table + m->fluo_offset;
+  const int nx = m->fluo_excitation_count;
+  for (int j = 0; j < STOKES_NWL; ++j) {
+    int x;
+    float t;
+    const int in = grid_locate(lx[j], block[0], block[2], nx, &x, &t);
+    cells->in[j] = in;
+    cells->x[j] = in ? x : 0;
+    cells->t[j] = in ? t : 0.0f;
+  }
+}
+
+/* out_j = F(lx_j → lambda) · w_j for one camera wavelength and a light-side batch whose
+ * excitation cells are `cells` (excitation_locate of lx; the lanes whose λ'_j lies outside
+ * the excitation grid give 0). */
 inline void crosstalk_row(global const float* table, global const DeviceMaterial* m, float lambda, const float* lx,
-                          const float* w, float* out) {
+                          const ExcitationCells* cells, const float* w, float* out) {
   global const float* block = table + m->fluo_offset;
   const int nx = m->fluo_excitation_count, no = m->fluo_emission_count;
   global const float* D = fluorescence_matrix(block);
   int o;
   float to;
-  const int in = grid_locate(lambda, block[1], block[2], no, &o, &to);
+  if (!grid_locate(lambda, block[1], block[2], no, &o, &to)) {
+    for (int j = 0; j < STOKES_NWL; ++j) out[j] = 0.0f;
+    return;
+  }
   const float inv_step = 1.0f / block[2];
+  global const float* Do = D + (size_t)o * nx;
   for (int j = 0; j < STOKES_NWL; ++j) {
-    int x;
-    float tx;
     float v = 0.0f;
-    if (in && lambda > lx[j] && grid_locate(lx[j], block[0], block[2], nx, &x, &tx)) {
-      global const float* r = D + (size_t)o * nx + x;
+    if (lambda > lx[j] && cells->in[j]) {
+      const float tx = cells->t[j];
+      global const float* r = Do + cells->x[j];
       v = mix(mix(r[0], r[1], tx), mix(r[nx], r[nx + 1], tx), to) * inv_step * w[j];
     }
     out[j] = v;
@@ -132,16 +161,23 @@ inline void crosstalk_matrix(global const float* table, global const DeviceMater
     const int in = grid_locate(lambda[i], block[1], block[2], no, &oi[i], &ot[i]);
     if (!in) oi[i] = -1;
   }
-  for (int i = 0; i < STOKES_NWL; ++i)
+  for (int i = 0; i < STOKES_NWL; ++i) {
+    if (oi[i] < 0) { /* off the emission grid: the row is 0 */
+      for (int j = 0; j < STOKES_NWL; ++j) X[i][j] = 0.0f;
+      continue;
+    }
+    global const float* Do = D + (size_t)oi[i] * nx;
+    const float li = lambda[i], ti = ot[i];
     for (int j = 0; j < STOKES_NWL; ++j) {
       float v = 0.0f;
-      if (oi[i] >= 0 && lambda[i] > lx[j]) {
-        global const float* r = D + (size_t)oi[i] * nx + xi[j];
+      if (li > lx[j]) {
+        global const float* r = Do + xi[j];
         const float a = mix(r[0], r[1], xt[j]), b = mix(r[nx], r[nx + 1], xt[j]);
-        v = mix(a, b, ot[i]) * w[j];
+        v = mix(a, b, ti) * w[j];
       }
       X[i][j] = v;
     }
+  }
 }
 
 #endif

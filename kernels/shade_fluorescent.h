@@ -53,6 +53,7 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
   float lambda[STOKES_NWL], r[STOKES_NWL];
   float a[STOKES_ROWS][STOKES_NWL]; /* the filter's column for unpolarised light */
   int polarised_column = 0;         /* a_c,k != 0 for some c > 0 (Stokes output only) */
+  float ew = 0.0f, fw = 0.0f;       /* the lobes' weights for the choice below, at the same lanes */
   for (int k = 0; k < STOKES_NWL; ++k) {
     lambda[k] = path_lambda[LANE(k, path)];
     r[k] = spectrum_eval(spectra, m->reflectance, lambda[k]);
@@ -65,6 +66,8 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
 #endif
       polarised_column |= c > 0 && a[c][k] != 0.0f;
     }
+    ew += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_elastic, lambda[k]);
+    fw += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_fluorescent, lambda[k]);
   }
   /* a reflectance_texture scales the elastic reflectance (texture.h); the lobe choice below
    * stays the untextured one's, the elastic weight divides by it */
@@ -78,18 +81,18 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
   excitation_sample_batch(fluorescence_table, m, sample_uniform(stream, DIM_VERTEX(depth, DIM_FLUO_BATCH)), lx, px);
   crosstalk_matrix(fluorescence_table, m, lambda, lx, px, X);
 
-  /* the choice of lobe, made first: it decides where this vertex's light sample goes */
-  float ew = 0.0f, fw = 0.0f;
-  for (int k = 0; k < STOKES_NWL; ++k) {
-    ew += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_elastic, lambda[k]);
-    fw += fabs(a[0][k]) * spectrum_eval(spectra, m->fluo_lobe_fluorescent, lambda[k]);
-  }
+  /* the choice of lobe, made first: it decides where this vertex's light sample goes
+   * (ew and fw summed above, in the loop that evaluates r at the same wavelengths) */
   const float p_fluo = !(fw > 0.0f) ? 0.0f : !(ew > 0.0f) ? 1.0f : clamp(fw / (ew + fw), LOBE_MIN, 1.0f - LOBE_MIN);
   const int fluorescent = sample_uniform(stream, DIM_VERTEX(depth, DIM_FLUO_LOBE)) < p_fluo;
   /* a second event: the crosstalk the path has, to the camera from the current lanes, is
    * read (or recomputed) one row at a time */
   float kold[STOKES_NWL], Crow[STOKES_NWL];
-  if (fluorescent && was_fluorescent) crosstalk_weights(pool, path, flags, crosstalk, kold);
+  ExcitationCells cold; /* the current lanes' excitation cells in the crosstalk the path has */
+  if (fluorescent && was_fluorescent) {
+    crosstalk_weights(pool, path, flags, crosstalk, kold);
+    crosstalk_cells(path, flags, lambda, fluorescence_table, materials, fluo_material, &cold);
+  }
   /* Light gathered from here on in the current lanes goes to path_radiance unless the
    * path now crosses into a new light side: then it is the camera's (first event) or must
    * be brought to the camera's lanes (a second event), and goes to fluo_radiance. */
@@ -141,8 +144,8 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
           if (fluorescent && was_fluorescent) {
             /* to the camera's lanes: a_c,i Σ_k C_ik (a_0,k t_k) */
             for (int i = 0; i < STOKES_NWL; ++i) {
-              crosstalk_load_row(pool, path, flags, i, lambda, kold, fluorescence_table, materials, fluo_lambda,
-                                 crosstalk, fluo_material, Crow);
+              crosstalk_load_row(pool, path, flags, i, lambda, &cold, kold, fluorescence_table, materials,
+                                 fluo_lambda, crosstalk, fluo_material, Crow);
               float s = 0.0f;
               for (int k = 0; k < STOKES_NWL; ++k) s += Crow[k] * a[0][k] * t[k];
               for (int c = 0; c < STOKES_ROWS; ++c) contrib[c][i] = fluo_column[COMP(c, i, path)] * s;
@@ -210,15 +213,17 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
       for (int j = 0; j < STOKES_NWL; ++j) sj[j] = 0.0f;
       for (int i = 0; i < STOKES_NWL; ++i) {
         /* row i of the old crosstalk is read before row i of the new one overwrites it */
-        crosstalk_load_row(pool, path, flags, i, lambda, kold, fluorescence_table, materials, fluo_lambda, crosstalk,
-                           fluo_material, Crow);
+        crosstalk_load_row(pool, path, flags, i, lambda, &cold, kold, fluorescence_table, materials, fluo_lambda,
+                           crosstalk, fluo_material, Crow);
         float s = 0.0f;
         for (int k = 0; k < STOKES_NWL; ++k) s += Crow[k] * path_radiance[COMP(0, k, path)];
         const float Ai = fluo_column[COMP(0, i, path)];
         for (int c = 0; c < STOKES_ROWS; ++c) fluo_radiance[COMP(c, i, path)] += fluo_column[COMP(c, i, path)] * s;
+        float ca[STOKES_NWL]; /* Crow[k] · a_0,k, the first product of each term below, once per k */
+        for (int k = 0; k < STOKES_NWL; ++k) ca[k] = Crow[k] * a[0][k];
         for (int j = 0; j < STOKES_NWL; ++j) {
           float cij = 0.0f;
-          for (int k = 0; k < STOKES_NWL; ++k) cij += Crow[k] * a[0][k] * X[k][j];
+          for (int k = 0; k < STOKES_NWL; ++k) cij += ca[k] * X[k][j];
           cij *= inv_p;
           crosstalk[CROSSTALK(i, j, path)] = cij; /* normalised below */
           sj[j] += fabs(Ai) * cij;
