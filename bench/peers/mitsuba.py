@@ -960,9 +960,11 @@ def cpu_model():
 
 def parse_args(argv):
     p = argparse.ArgumentParser(description="stokes vs Mitsuba 3 peer benchmark")
-    p.add_argument("--res", default="128x128", help="WxH (a scene whose camera has another aspect ratio "
+    p.add_argument("--res", default="256x256", help="WxH (a scene whose camera has another aspect ratio "
                                                     "keeps W and gets H = W / aspect)")
-    p.add_argument("--spp", type=int, default=32)
+    p.add_argument("--spp", type=int, default=64,
+                   help="samples per pixel; a power of 4 with ldsampler, a square with stratified or multijitter "
+                        "(Mitsuba rounds any other count up, and the samples/s would count fewer than it drew)")
     p.add_argument("--depth", type=int, default=8, help="stokes --max-depth (Mitsuba max_depth = depth + 1)")
     p.add_argument("--repeats", type=int, default=3, help="timed runs per renderer, after a warm-up each")
     p.add_argument("--scenes", default=",".join(DEFAULT_SCENES), help="comma-separated: %s, or all"
@@ -988,6 +990,13 @@ def parse_args(argv):
             p.error("unknown scene %r (known: %s; or a .gltf/.glb file)" % (s, ", ".join(SCENES)))
     if a.repeats < 1:
         p.error("--repeats must be >= 1")
+    root = int(round(math.sqrt(a.spp))) if a.spp > 0 else 0
+    square = a.spp > 0 and root * root == a.spp
+    if a.mitsuba_sampler == "ldsampler" and not (square and root & (root - 1) == 0):
+        p.error("--spp %d: Mitsuba's ldsampler draws a power of 4 (1, 4, 16, 64, 256, ...) and would round "
+                "%d up" % (a.spp, a.spp))
+    if a.mitsuba_sampler in ("stratified", "multijitter") and not square:
+        p.error("--spp %d: Mitsuba's %s draws a square count and would round %d up" % (a.spp, a.mitsuba_sampler, a.spp))
     return a
 
 
