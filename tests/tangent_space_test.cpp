@@ -22,8 +22,7 @@
 #include "scene/gltf_loader.h"
 #include "scene/tangent_space.h"
 #include "support/scene_builder.h"
-
-extern "C" int stbi_write_png(char const* filename, int w, int h, int comp, const void* data, int stride_in_bytes);
+#include "support/texture_files.h"
 
 namespace stokes {
 namespace {
@@ -298,11 +297,7 @@ TEST(TangentSpace, TheTablesGenerateTangentsForAScenePastTheLoader) {
 
 // ---- through the renderer ------------------------------------------------------------------
 
-fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("stokes_tangent_space_test_" + std::to_string(getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir() { return scratch_dir("stokes_tangent_space_test"); }
 
 // The tilt: one texel, the tangent-space normal (0.3, 0.4, 0.866) in 8 bits, scale 0.8.
 const unsigned char kTilt[3] = {(unsigned char)std::lround((0.3 * 0.5 + 0.5) * 255), (unsigned char)std::lround((0.4 * 0.5 + 0.5) * 255),
@@ -324,7 +319,7 @@ glm::dvec3 tilt_normal(const glm::dvec3& T, const glm::dvec3& B, const glm::dvec
 // a directional light shining along -kToLight; `mesh_node` joins each mesh's node (a transform).
 fs::path write_scene(const fs::path& dir, const std::vector<Mesh>& meshes, const json& mesh_node = json::object()) {
   fs::create_directories(dir);
-  EXPECT_NE(stbi_write_png((dir / "tilt.png").c_str(), 1, 1, 3, kTilt, 3), 0);
+  write_png(dir / "tilt.png", 1, 1, 3, kTilt);
   std::vector<unsigned char> bin;
   json accessors = json::array(), views = json::array(), gmeshes = json::array(), nodes = json::array(), roots = json::array();
   auto add = [&](const void* p, size_t n, size_t count, const char* type, int component) {

@@ -21,8 +21,7 @@
 #include "scene/gltf_loader.h"
 #include "support/run_command.h"
 #include "support/scene_builder.h"
-
-extern "C" int stbi_write_png(char const* filename, int w, int h, int comp, const void* data, int stride_in_bytes);
+#include "support/texture_files.h"
 
 namespace stokes {
 namespace {
@@ -31,17 +30,10 @@ using namespace test;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-double srgb_to_linear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("stokes_texture_metallic_test_" + std::to_string(getpid())) / name;
+  const fs::path d = scratch_dir("stokes_texture_metallic_test") / name;
   fs::create_directories(d);
   return d;
-}
-
-// An 8-bit RGB PNG.
-void write_png(const fs::path& path, int w, int h, const std::vector<unsigned char>& rgb) {
-  ASSERT_NE(stbi_write_png(path.c_str(), w, h, 3, rgb.data(), w * 3), 0);
 }
 
 // The quad [xl, xr] × [yb, yt] of the plane z = 0, facing +z, with texture coordinates from

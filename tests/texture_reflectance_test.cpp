@@ -24,8 +24,7 @@
 #include "spectra/colour.h"
 #include "support/expect_error.h"
 #include "support/scene_builder.h"
-
-extern "C" int stbi_write_png(char const* filename, int w, int h, int comp, const void* data, int stride_in_bytes);
+#include "support/texture_files.h"
 
 namespace stokes {
 namespace {
@@ -34,20 +33,7 @@ using namespace test;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-double srgb_to_linear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-
-fs::path temp_dir() {
-  struct TempDir {
-    fs::path path = fs::temp_directory_path() / ("stokes_texture_reflectance_test_" + std::to_string(getpid()));
-    TempDir() { fs::create_directories(path); }
-    ~TempDir() {
-      std::error_code ec;
-      fs::remove_all(path, ec);
-    }
-  };
-  static const TempDir dir;
-  return dir.path;
-}
+fs::path temp_dir() { return scratch_dir("stokes_texture_reflectance_test"); }
 
 // The texture: 3 x 1 texels, white, black and this grey (8-bit sRGB), read NEAREST and
 // clamped, across each quad's width (u from 0 at its left edge to 1 at its right).
@@ -64,7 +50,7 @@ fs::path write_scene(const std::string& name, const std::vector<json>& materials
   const fs::path dir = temp_dir() / name;
   fs::create_directories(dir);
   const unsigned char texels[9] = {255, 255, 255, 0, 0, 0, kGrey, kGrey, kGrey};
-  EXPECT_NE(stbi_write_png((dir / "texture.png").c_str(), 3, 1, 3, texels, 9), 0);
+  write_png(dir / "texture.png", 3, 1, 3, texels);
   const int k = int(materials.size());
   std::vector<float> data;  // per quad: 4 positions, 4 normals, 4 texture coordinates
   for (int q = 0; q < k; ++q) {

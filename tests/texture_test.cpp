@@ -20,8 +20,7 @@
 #include "scene/gltf_loader.h"
 #include "spectra/colour.h"
 #include "support/scene_builder.h"
-
-extern "C" int stbi_write_png(char const* filename, int w, int h, int comp, const void* data, int stride_in_bytes);
+#include "support/texture_files.h"
 
 namespace stokes {
 namespace {
@@ -30,13 +29,7 @@ using namespace test;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
-double srgb_to_linear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-
-fs::path temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("stokes_texture_test_" + std::to_string(getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir() { return scratch_dir("stokes_texture_test"); }
 
 // One quad of a test scene: corners counter-clockwise seen from +z, their TEXCOORD_0 (and
 // TEXCOORD_1 if any) and the material (glTF JSON) it uses.
@@ -154,11 +147,6 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
   std::ofstream(dir / "scene.bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
   std::ofstream(dir / "scene.gltf") << doc.dump(1);
   return dir / "scene.gltf";
-}
-
-// An 8-bit RGB PNG.
-void write_png(const fs::path& path, int w, int h, const std::vector<unsigned char>& rgb) {
-  ASSERT_NE(stbi_write_png(path.c_str(), w, h, 3, rgb.data(), w * 3), 0);
 }
 
 json diffuse_textured(int texture, const json& extra = json::object()) {
@@ -387,7 +375,7 @@ TEST(TextureAlpha, MaskCutsOutGeometryForCameraAndShadowRays) {
   fs::create_directories(dir);
   const unsigned char g8 = 100;
   const std::vector<unsigned char> rgba = {g8, g8, g8, 0, g8, g8, g8, 255};
-  ASSERT_NE(stbi_write_png((dir / "mask.png").c_str(), 2, 1, 4, rgba.data(), 8), 0);
+  write_png(dir / "mask.png", 2, 1, 4, rgba.data());
   json occluder = diffuse_textured(0);
   occluder["alphaMode"] = "MASK";
   occluder["alphaCutoff"] = 0.5;
