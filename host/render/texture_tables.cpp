@@ -87,6 +87,25 @@ DeviceTexture texture_record(const Texture& tex, const TextureSampling& ts, int 
 }
 
 
+// A data texture's texel value: the raw channel in [0, 1], the image's sRGB decoding
+// (Texture::rgba is linear) undone.
+double raw_channel(float v) {
+  const double c = std::clamp(double(v), 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+}
+
+// Appends a level-0 block of tex's texels to the texel table, each float4 made by
+// fill(raw channels r, g, b, out) from the texel's raw channels; returns its first texel.
+template <class Fill>
+int raw_block(const Texture& tex, std::vector<float>& texels, Fill fill) {
+  const size_t n = size_t(tex.width) * size_t(tex.height), at = texels.size();
+  texels.resize(at + n * 4);
+  for (size_t i = 0; i < n; ++i)
+    fill(raw_channel(tex.rgba[i * 4]), raw_channel(tex.rgba[i * 4 + 1]), raw_channel(tex.rgba[i * 4 + 2]),
+         &texels[at + i * 4]);
+  return int(at / 4);
+}
+
 }  // namespace
 
 TextureTables build_texture_tables(const Scene& scene) {
@@ -243,22 +262,14 @@ TextureTables build_texture_tables(const Scene& scene) {
     const auto key = std::make_pair(m.normal_texture, m.normal_scale);
     auto it = normal_blocks.find(key);
     if (it == normal_blocks.end()) {
-      const size_t at = t.texels.size();
-      t.texels.resize(at + n * 4);
-      auto raw = [](float v) {  // linear -> sRGB-encoded value in [0, 1]
-        const double c = std::clamp(double(v), 0.0, 1.0);
-        return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
-      };
-      for (size_t i = 0; i < n; ++i) {
-        const double x = (2.0 * raw(tex.rgba[i * 4]) - 1.0) * m.normal_scale;
-        const double y = (2.0 * raw(tex.rgba[i * 4 + 1]) - 1.0) * m.normal_scale;
-        const double z = 2.0 * raw(tex.rgba[i * 4 + 2]) - 1.0;
-        t.texels[at + i * 4] = float(x);
-        t.texels[at + i * 4 + 1] = float(y);
-        t.texels[at + i * 4 + 2] = float(z);
-        t.texels[at + i * 4 + 3] = 0.0f;
-      }
-      it = normal_blocks.emplace(key, int(at / 4)).first;
+      const double scale = m.normal_scale;
+      const int at = raw_block(tex, t.texels, [scale](double r, double g, double b, float* out) {
+        out[0] = float((2.0 * r - 1.0) * scale);
+        out[1] = float((2.0 * g - 1.0) * scale);
+        out[2] = float(2.0 * b - 1.0);
+        out[3] = 0.0f;
+      });
+      it = normal_blocks.emplace(key, at).first;
     }
     const DeviceTexture d = texture_record(tex, m.normal_sampling, it->second, /*levels=*/1,
                                            scene.texcoords1.size() >= scene.positions.size());
@@ -288,19 +299,12 @@ TextureTables build_texture_tables(const Scene& scene) {
     }
     auto it = roughness_blocks.find(m.roughness_texture);
     if (it == roughness_blocks.end()) {
-      const size_t at = t.texels.size();
-      t.texels.resize(at + n * 4);
-      auto raw = [](float v) {  // linear -> sRGB-encoded value in [0, 1]
-        const double c = std::clamp(double(v), 0.0, 1.0);
-        return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
-      };
-      for (size_t i = 0; i < n; ++i) {
-        t.texels[at + i * 4] = float(raw(tex.rgba[i * 4 + 2]));
-        t.texels[at + i * 4 + 1] = float(raw(tex.rgba[i * 4 + 1]));
-        t.texels[at + i * 4 + 2] = 0.0f;
-        t.texels[at + i * 4 + 3] = 0.0f;
-      }
-      it = roughness_blocks.emplace(m.roughness_texture, int(at / 4)).first;
+      const int at = raw_block(tex, t.texels, [](double, double g, double b, float* out) {
+        out[0] = float(b);  // metallic
+        out[1] = float(g);  // roughness
+        out[2] = out[3] = 0.0f;
+      });
+      it = roughness_blocks.emplace(m.roughness_texture, at).first;
     }
     const DeviceTexture d = texture_record(tex, m.roughness_sampling, it->second, /*levels=*/1,
                                            scene.texcoords1.size() >= scene.positions.size());
