@@ -297,11 +297,22 @@ std::shared_ptr<EnvironmentImage> load_environment_image(const std::filesystem::
       constexpr int G = kFitGrid + 1;
       std::vector<int> node_index(3 * G * G, -1);
       std::vector<std::array<double, 3>> node_rgb;
-      auto face_coords = [](const double n[3], int* face, double* a, double* b) {
+      // pixel i's grid cell: its face, the cell's lower node (ia, ib) and the position in
+      // the cell (fa, fb); false for a black pixel (no colour to fit)
+      auto pixel_cell = [&](size_t i, int* face, int* ia, int* ib, double* fa, double* fb) {
+        const float* p = &raw.data[i * 3];
+        const double scale = 2.0 * std::max({p[0], p[1], p[2]});
+        if (!(scale > 0.0)) return false;
+        const double n[3] = {p[0] / scale, p[1] / scale, p[2] / scale};
         *face = n[0] >= n[1] && n[0] >= n[2] ? 0 : n[1] >= n[2] ? 1 : 2;
         const int i0 = *face == 0 ? 1 : 0, i1 = *face == 2 ? 1 : 2;
-        *a = std::clamp(n[i0] / 0.5, 0.0, 1.0) * kFitGrid;
-        *b = std::clamp(n[i1] / 0.5, 0.0, 1.0) * kFitGrid;
+        const double a = std::clamp(n[i0] / 0.5, 0.0, 1.0) * kFitGrid;
+        const double b = std::clamp(n[i1] / 0.5, 0.0, 1.0) * kFitGrid;
+        *ia = std::min((int)a, kFitGrid - 1);
+        *ib = std::min((int)b, kFitGrid - 1);
+        *fa = a - *ia;
+        *fb = b - *ib;
+        return true;
       };
       auto node_colour = [](int face, int ia, int ib) {
         std::array<double, 3> c;
@@ -312,14 +323,9 @@ std::shared_ptr<EnvironmentImage> load_environment_image(const std::filesystem::
         return c;
       };
       for (size_t i = 0; i < npix; ++i) {
-        const float* p = &raw.data[i * 3];
-        const double scale = 2.0 * std::max({p[0], p[1], p[2]});
-        if (!(scale > 0.0)) continue;
-        const double n[3] = {p[0] / scale, p[1] / scale, p[2] / scale};
-        int face;
-        double a, b;
-        face_coords(n, &face, &a, &b);
-        const int ia = std::min((int)a, kFitGrid - 1), ib = std::min((int)b, kFitGrid - 1);
+        int face, ia, ib;
+        double fa, fb;
+        if (!pixel_cell(i, &face, &ia, &ib, &fa, &fb)) continue;
         for (int da = 0; da < 2; ++da)
           for (int db = 0; db < 2; ++db) {
             int& slot = node_index[(face * G + ia + da) * G + ib + db];
@@ -332,15 +338,9 @@ std::shared_ptr<EnvironmentImage> load_environment_image(const std::filesystem::
       std::vector<SigmoidPolynomial> fits(node_rgb.size());
       parallel_for(node_rgb.size(), [&](size_t i) { fits[i] = fit_sigmoid_polynomial(node_rgb[i]); });
       for (size_t i = 0; i < npix; ++i) {
-        const float* p = &raw.data[i * 3];
-        const double scale = 2.0 * std::max({p[0], p[1], p[2]});
-        if (!(scale > 0.0)) continue;
-        const double n[3] = {p[0] / scale, p[1] / scale, p[2] / scale};
-        int face;
-        double a, b;
-        face_coords(n, &face, &a, &b);
-        const int ia = std::min((int)a, kFitGrid - 1), ib = std::min((int)b, kFitGrid - 1);
-        const double fa = a - ia, fb = b - ib;
+        int face, ia, ib;
+        double fa, fb;
+        if (!pixel_cell(i, &face, &ia, &ib, &fa, &fb)) continue;
         double c[3] = {0, 0, 0};
         for (int da = 0; da < 2; ++da)
           for (int db = 0; db < 2; ++db) {
