@@ -132,6 +132,18 @@ inline void sample_dropped(WAVEFRONT_PARAMS) { atomic_inc(&film_counters[FILM_NO
  * where generate starts a new path next bounce.) */
 inline void sample_done(int i, WAVEFRONT_PARAMS) { film_samples[path_pixel[i]] += 1u; }
 
+/* Path i's sample, weighed into add[0 .. STOKES_ROWS − 1]: added to its pixel when every row
+ * was finite, else counted as dropped (and the pixel does not count it). */
+inline void film_commit(int i, int finite, const FilmLanes* fl, const FilmAdd* add, WAVEFRONT_PARAMS) {
+  if (!finite) {
+    sample_dropped(WAVEFRONT_ARGS);
+    return;
+  }
+  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, fl, &add[c], WAVEFRONT_ARGS);
+  film_add_weights(path_pixel[i], fl, WAVEFRONT_ARGS);
+  sample_done(i, WAVEFRONT_ARGS);
+}
+
 #if STOKES_FLUORESCENCE
 /* Adds fluorescent path i to its pixel: its camera-side radiance
  * R_c,i + a_c,i Σ_j C_ij L_j at the camera wavelengths (the N² fold). */
@@ -168,13 +180,7 @@ inline void accumulate_fluorescent_path(int i, WAVEFRONT_PARAMS) {
     }
     finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
-  if (!finite) {
-    sample_dropped(WAVEFRONT_ARGS);
-    return;
-  }
-  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
-  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
-  sample_done(i, WAVEFRONT_ARGS);
+  film_commit(i, finite, &fl, add, WAVEFRONT_ARGS);
 }
 #endif
 
@@ -206,13 +212,7 @@ inline void accumulate_path(int i, int from_slots, WAVEFRONT_PARAMS) {
     vstoreN(clamped ? Lc * f : Lc, 0, L);
     finite &= film_weigh(&fl, L, &add[c], WAVEFRONT_ARGS);
   }
-  if (!finite) {
-    sample_dropped(WAVEFRONT_ARGS);
-    return;
-  }
-  for (int c = 0; c < STOKES_ROWS; ++c) film_add(path_pixel[i], c, &fl, &add[c], WAVEFRONT_ARGS);
-  film_add_weights(path_pixel[i], &fl, WAVEFRONT_ARGS);
-  sample_done(i, WAVEFRONT_ARGS);
+  film_commit(i, finite, &fl, add, WAVEFRONT_ARGS);
 }
 
 /* The paths that ended last bounce (the finished queue), or at the end of a run that fits
