@@ -18,7 +18,7 @@
  *
  * Counters (queue_counts, for the host's statistics): QUEUE_TRACED_RAYS the extension rays
  * after the camera's, QUEUE_TRACED_SHADE + q the vertices of each shade family; each
- * work-item adds its own tallies once, when its path ends. */
+ * work-group adds its work-items' tallies once, when all its paths have ended. */
 #define STOKES_PATH_KERNEL 1 /* shadow rays traced in the vertex functions (shade_common.h) */
 #include "path_args.h"
 #include "generate.h"
@@ -66,10 +66,10 @@ inline int shade_here(int queue, int path, WAVEFRONT_PARAMS) {
   return VERTEX_NOT_HERE;
 }
 
-kernel void trace_paths(WAVEFRONT_PARAMS) {
-  const int i = get_global_id(0);
+/* One path from ray-queue entry i to its end (or to a shade kernel this program lacks);
+ * its tallies go to the work-group's (trace_paths). */
+STOKES_INLINE void trace_path(int i, local uint* group_rays, local uint* group_vertices, WAVEFRONT_PARAMS) {
   const int first_new = queue_counts[QUEUE_RAY] - queue_counts[QUEUE_GEN_COUNT];
-  if (i >= queue_counts[QUEUE_RAY]) return;
   /* the ray queue: the paths that go on, then this bounce's new ones, which start here */
   const int path = i < first_new ? RAY_QUEUE_IN[i] : generate_path(i - first_new, WAVEFRONT_ARGS);
   uint rays = 0, vertices[QUEUE_SHADE_COUNT];
@@ -94,9 +94,9 @@ kernel void trace_paths(WAVEFRONT_PARAMS) {
     }
     rays++;
   }
-  if (rays) atomic_add(&queue_counts[QUEUE_TRACED_RAYS], (int)rays);
+  if (rays) atomic_add(group_rays, rays);
   for (int q = 0; q < QUEUE_SHADE_COUNT; ++q)
-    if (vertices[q]) atomic_add(&queue_counts[QUEUE_TRACED_SHADE + q], (int)vertices[q]);
+    if (vertices[q]) atomic_add(&group_vertices[q], vertices[q]);
   if (goes_on) return;
   /* A run whose film is accumulated from the slots (QUEUE_ACCUMULATE_SLOTS: every path of
    * the run ends in this launch) reads no finished queue. */
@@ -104,4 +104,24 @@ kernel void trace_paths(WAVEFRONT_PARAMS) {
     path_flags[path] &= ~PATH_FLAG_ALIVE;
   else
     PATH_FINISH(path);
+}
+
+/* The statistics' tallies are summed per work-group in local memory and added to the
+ * global counters once per group: one atomic per path on the shared counters made the two
+ * cores fight over their cache line (a tenth of the kernel on short-path scenes). */
+kernel void trace_paths(WAVEFRONT_PARAMS) {
+  local uint group_rays, group_vertices[QUEUE_SHADE_COUNT];
+  const int i = get_global_id(0), lid = get_local_id(0);
+  if (lid == 0) {
+    group_rays = 0;
+    for (int q = 0; q < QUEUE_SHADE_COUNT; ++q) group_vertices[q] = 0;
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (i < queue_counts[QUEUE_RAY]) trace_path(i, &group_rays, group_vertices, WAVEFRONT_ARGS);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (lid == 0) {
+    if (group_rays) atomic_add(&queue_counts[QUEUE_TRACED_RAYS], (int)group_rays);
+    for (int q = 0; q < QUEUE_SHADE_COUNT; ++q)
+      if (group_vertices[q]) atomic_add(&queue_counts[QUEUE_TRACED_SHADE + q], (int)group_vertices[q]);
+  }
 }
