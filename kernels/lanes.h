@@ -50,4 +50,30 @@ inline float lanes_sum(floatN v) {
 /* 1 when some lane is > 0. */
 inline int lanes_any_positive(floatN v) { return lanes_max(v) > 0.0f; }
 
+/* The x, y and z of N consecutive float4s (a polarised path's sensor rows of one component,
+ * path_row + COMP(c, 0, path)) as lane vectors: 16-float loads and swizzles instead of
+ * N strided scalar reads. */
+#define LANES_X_(a) (a).s048c
+#define LANES_Y_(a) (a).s159d
+#define LANES_Z_(a) (a).s26ae
+inline void lanes_xyz(global const float4* v, floatN* x, floatN* y, floatN* z) {
+  global const float* f = (global const float*)v;
+#if STOKES_NWL == 4
+  const float16 a = vload16(0, f);
+  *x = LANES_X_(a);
+  *y = LANES_Y_(a);
+  *z = LANES_Z_(a);
+#elif STOKES_NWL == 8
+  const float16 a = vload16(0, f), b = vload16(1, f);
+  *x = (float8)(LANES_X_(a), LANES_X_(b));
+  *y = (float8)(LANES_Y_(a), LANES_Y_(b));
+  *z = (float8)(LANES_Z_(a), LANES_Z_(b));
+#else
+  const float16 a = vload16(0, f), b = vload16(1, f), c = vload16(2, f), d = vload16(3, f);
+  *x = (float16)(LANES_X_(a), LANES_X_(b), LANES_X_(c), LANES_X_(d));
+  *y = (float16)(LANES_Y_(a), LANES_Y_(b), LANES_Y_(c), LANES_Y_(d));
+  *z = (float16)(LANES_Z_(a), LANES_Z_(b), LANES_Z_(c), LANES_Z_(d));
+#endif
+}
+
 #endif

@@ -21,32 +21,26 @@
 #include "aov.h"
 #include "material_textures.h"
 
-/* Emitted (unpolarised) light reaching the path: through its throughput — or, for a
- * polarised path, the first column of its sensor row — into its radiance. */
-STOKES_INLINE void add_emission(int path, uint flags, int row, floatN w, WAVEFRONT_PARAMS) {
-  const floatN le = w * spectrum_evalN(spectra, row, vloadN(path, path_lambda));
+/* Unpolarised light `le` reaching the path (an emitter's or the environment's): through
+ * its throughput — or, for a polarised path, the first column of each sensor row — into
+ * its radiance. */
+STOKES_INLINE void add_unpolarised(int path, uint flags, floatN le, WAVEFRONT_PARAMS) {
   if (!(flags & PATH_FLAG_POLARISED)) { /* unpolarised light through a plain path: S0 only */
     const size_t o = (size_t)path * STOKES_ROWS;
     vstoreN(vloadN(o, path_radiance) + vloadN(path, path_beta) * le, o, path_radiance);
     return;
   }
-  float l[STOKES_NWL]; /* a polarised path: the first column of each sensor row */
-  vstoreN(le, 0, l);
-  for (int c = 0; c < STOKES_ROWS; ++c)
-    for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
+  for (int c = 0; c < STOKES_ROWS; ++c) {
+    floatN m0, m1, m2;
+    lanes_xyz(path_row + COMP(c, 0, path), &m0, &m1, &m2);
+    const size_t o = (size_t)path * STOKES_ROWS + c;
+    vstoreN(vloadN(o, path_radiance) + m0 * le, o, path_radiance);
+  }
 }
 
-/* The environment's (unpolarised) light `le` reaching the path, as add_emission. */
-STOKES_INLINE void add_environment(int path, uint flags, floatN le, WAVEFRONT_PARAMS) {
-  if (!(flags & PATH_FLAG_POLARISED)) {
-    const size_t o = (size_t)path * STOKES_ROWS;
-    vstoreN(vloadN(o, path_radiance) + vloadN(path, path_beta) * le, o, path_radiance);
-    return;
-  }
-  float l[STOKES_NWL];
-  vstoreN(le, 0, l);
-  for (int c = 0; c < STOKES_ROWS; ++c)
-    for (int k = 0; k < STOKES_NWL; ++k) path_radiance[COMP(c, k, path)] += path_row[COMP(c, k, path)].x * l[k];
+/* Emission of spectrum `row`, weighted by w, reaching the path. */
+STOKES_INLINE void add_emission(int path, uint flags, int row, floatN w, WAVEFRONT_PARAMS) {
+  add_unpolarised(path, flags, w * spectrum_evalN(spectra, row, vloadN(path, path_lambda)), WAVEFRONT_ARGS);
 }
 
 /* Partially linearly polarised light `le` (DoLP `dolp`, E-vector `evec` ⊥ d) and
@@ -64,18 +58,17 @@ STOKES_INLINE void add_environment_polarised(int path, uint flags, float3 d, flo
     const float3 y = cross(-d, x);
     const float psi = atan2(dot(evec, y), dot(evec, x));
     const float q = dolp * cos(2.0f * psi), u = dolp * sin(2.0f * psi);
-    float l[STOKES_NWL], l0[STOKES_NWL];
-    vstoreN(le, 0, l);
-    vstoreN(le + le_unpol, 0, l0);
-    for (int c = 0; c < STOKES_ROWS; ++c)
-      for (int k = 0; k < STOKES_NWL; ++k) {
-        const float4 r = path_row[COMP(c, k, path)];
-        path_radiance[COMP(c, k, path)] += r.x * l0[k] + (r.y * q + r.z * u) * l[k];
-      }
+    const floatN l0 = le + le_unpol;
+    for (int c = 0; c < STOKES_ROWS; ++c) {
+      floatN m0, m1, m2;
+      lanes_xyz(path_row + COMP(c, 0, path), &m0, &m1, &m2);
+      const size_t o = (size_t)path * STOKES_ROWS + c;
+      vstoreN(vloadN(o, path_radiance) + (m0 * l0 + (m1 * q + m2 * u) * le), o, path_radiance);
+    }
     return;
   }
 #endif
-  add_environment(path, flags, le + le_unpol, WAVEFRONT_ARGS);
+  add_unpolarised(path, flags, le + le_unpol, WAVEFRONT_ARGS);
 }
 
 #define SORT_ENDED (-1) /* sort_queue: the path ended here */
@@ -104,7 +97,7 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
       const floatN le = light_environment_le(env, spectra, d, lambda, &env_pdf, &dolp, &evec);
       const float w = unweighted ? 1.0f : power_heuristic(path_prev_pdf[path], env_pdf);
       if (env->type != LIGHT_ENVIRONMENT_SKY) {
-        add_environment(path, flags, w * le, WAVEFRONT_ARGS);
+        add_unpolarised(path, flags, w * le, WAVEFRONT_ARGS);
       } else { /* the sky (polarised) and its sun (unpolarised) */
         const floatN sun = light_sun_le(lights, env, spectra, d, lambda, &sun_pdf);
         const float ws = unweighted || !(sun_pdf > 0.0f) ? 1.0f : power_heuristic(path_prev_pdf[path], sun_pdf);

@@ -67,8 +67,9 @@ inline int shade_here(int queue, int path, WAVEFRONT_PARAMS) {
 }
 
 /* One path from ray-queue entry i to its end (or to a shade kernel this program lacks);
- * its tallies go to the work-group's (trace_paths). */
-STOKES_INLINE void trace_path(int i, local uint* group_rays, local uint* group_vertices, WAVEFRONT_PARAMS) {
+ * its tallies (the extension rays after the camera's, then the vertices of each shade
+ * family) go to `tally`. */
+STOKES_INLINE void trace_path(int i, local uint* tally, WAVEFRONT_PARAMS) {
   const int first_new = queue_counts[QUEUE_RAY] - queue_counts[QUEUE_GEN_COUNT];
   /* the ray queue: the paths that go on, then this bounce's new ones, which start here */
   const int path = i < first_new ? RAY_QUEUE_IN[i] : generate_path(i - first_new, WAVEFRONT_ARGS);
@@ -94,9 +95,8 @@ STOKES_INLINE void trace_path(int i, local uint* group_rays, local uint* group_v
     }
     rays++;
   }
-  if (rays) atomic_add(group_rays, rays);
-  for (int q = 0; q < QUEUE_SHADE_COUNT; ++q)
-    if (vertices[q]) atomic_add(&group_vertices[q], vertices[q]);
+  tally[0] = rays;
+  for (int q = 0; q < QUEUE_SHADE_COUNT; ++q) tally[1 + q] = vertices[q];
   if (goes_on) return;
   /* A run whose film is accumulated from the slots (QUEUE_ACCUMULATE_SLOTS: every path of
    * the run ends in this launch) reads no finished queue. */
@@ -106,22 +106,28 @@ STOKES_INLINE void trace_path(int i, local uint* group_rays, local uint* group_v
     PATH_FINISH(path);
 }
 
-/* The statistics' tallies are summed per work-group in local memory and added to the
- * global counters once per group: one atomic per path on the shared counters made the two
- * cores fight over their cache line (a tenth of the kernel on short-path scenes). */
+/* The statistics' tallies: each work-item writes its own row of a local array, and one
+ * work-item adds the group's sums to the global counters. (One atomic per path on the
+ * shared counters made the two cores fight over their cache line, and even an atomic on
+ * local memory, a locked instruction that waits for the path's stores to drain, cost a
+ * tenth of the kernel's own time on short-path scenes.) */
+#define TRACE_TALLIES (1 + QUEUE_SHADE_COUNT)
 kernel void trace_paths(WAVEFRONT_PARAMS) {
-  local uint group_rays, group_vertices[QUEUE_SHADE_COUNT];
+  local uint tallies[TRACE_GROUP_MAX * TRACE_TALLIES];
   const int i = get_global_id(0), lid = get_local_id(0);
-  if (lid == 0) {
-    group_rays = 0;
-    for (int q = 0; q < QUEUE_SHADE_COUNT; ++q) group_vertices[q] = 0;
+  local uint* tally = tallies + lid * TRACE_TALLIES;
+  if (i < queue_counts[QUEUE_RAY]) {
+    trace_path(i, tally, WAVEFRONT_ARGS);
+  } else {
+    for (int t = 0; t < TRACE_TALLIES; ++t) tally[t] = 0;
   }
   barrier(CLK_LOCAL_MEM_FENCE);
-  if (i < queue_counts[QUEUE_RAY]) trace_path(i, &group_rays, group_vertices, WAVEFRONT_ARGS);
-  barrier(CLK_LOCAL_MEM_FENCE);
   if (lid == 0) {
-    if (group_rays) atomic_add(&queue_counts[QUEUE_TRACED_RAYS], (int)group_rays);
-    for (int q = 0; q < QUEUE_SHADE_COUNT; ++q)
-      if (group_vertices[q]) atomic_add(&queue_counts[QUEUE_TRACED_SHADE + q], (int)group_vertices[q]);
+    const int n = get_local_size(0);
+    for (int t = 0; t < TRACE_TALLIES; ++t) {
+      uint sum = 0;
+      for (int w = 0; w < n; ++w) sum += tallies[w * TRACE_TALLIES + t];
+      if (sum) atomic_add(&queue_counts[t == 0 ? QUEUE_TRACED_RAYS : QUEUE_TRACED_SHADE + t - 1], (int)sum);
+    }
   }
 }

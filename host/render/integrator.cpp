@@ -111,7 +111,8 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
   if (fused_) {
     // the path kernel shades every family this configuration builds (trace.cl) and traces
     // its own shadow rays: no shade kernel, no connect
-    trace_ = stage("trace.cl", "trace_paths", config_.fluorescence ? kFluorescentMaxLocal : 0);
+    static_assert(kFluorescentMaxLocal <= TRACE_GROUP_MAX, "the path kernel's tallies hold TRACE_GROUP_MAX rows");
+    trace_ = stage("trace.cl", "trace_paths", config_.fluorescence ? kFluorescentMaxLocal : TRACE_GROUP_MAX);
   } else {
     generate_ = stage("generate.cl", "generate_camera_rays");
     extend_ = stage("extend.cl", "extend_closest_hit");

@@ -189,4 +189,8 @@ enum {
   QUEUE_COUNT = QUEUE_TRACED_SHADE + QUEUE_SHADE_COUNT
 };
 
+/* The path kernel's work-groups have at most this many work-items (trace.cl sums its
+ * statistics' tallies per group in a local array of this size; the host caps the launch). */
+#define TRACE_GROUP_MAX 64
+
 #endif
