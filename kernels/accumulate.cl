@@ -43,18 +43,26 @@
 #endif
 
 /* What the film needs of a batch's wavelengths, computed once for every Stokes component:
- * the estimator's weight 1 / (N p(λ_k)), the band of each lane and the CIE observer. */
+ * the estimator's weight 1 / (N p(λ_k)), the band of each lane and the CIE observer. A lane
+ * outside the bands keeps the nearest band's index (band, always a valid index when there
+ * are bands) with in_band 0: it adds +0 there, which leaves any band as it was (a band is
+ * never −0, the film starts at +0 and +0 + −0 = +0), so the film's loops over the lanes
+ * need no branch per lane. */
 typedef struct {
   floatN inv_np, x, y, z;
+  intN in_band; /* −1: lane k falls in band band[k]; 0: outside the bands */
   int band[STOKES_NWL];
 } FilmLanes;
 
 /* (fills *f rather than returning the struct: inlined into the kernel's loop, a struct
  * return leaves llvm.experimental.noalias.scope.decl behind, which Oclgrind cannot run) */
-inline void film_lanes(const float* lambda, FilmLanes* f, WAVEFRONT_PARAMS) {
+STOKES_INLINE void film_lanes(const float* lambda, FilmLanes* f, WAVEFRONT_PARAMS) {
   const floatN lam = vloadN(0, lambda);
   f->inv_np = 1.0f / (STOKES_NWL * wavelength_pdfN(lam));
-  vstoreN(convert_intN(floor((lam - band_start) / band_step)), 0, f->band);
+  const intN b = convert_intN(floor((lam - band_start) / band_step));
+  f->in_band = b >= (intN)(0) && b < (intN)(band_count);
+  /* (vector bounds: Oclgrind 21.10 mishandles the scalar-argument forms, spectrum_table.h) */
+  vstoreN(max(min(b, (intN)(band_count - 1)), (intN)(0)), 0, f->band);
   f->x = spectrum_evalN(spectra, SPECTRUM_CIE_X, lam);
   f->y = spectrum_evalN(spectra, SPECTRUM_CIE_Y, lam);
   f->z = spectrum_evalN(spectra, SPECTRUM_CIE_Z, lam);
@@ -63,8 +71,8 @@ inline void film_lanes(const float* lambda, FilmLanes* f, WAVEFRONT_PARAMS) {
 /* What component c of a path's radiance adds to its pixel: each lane's share of its band
  * and the XYZ sums. */
 typedef struct {
-  float band[STOKES_NWL]; /* lane k's addition to band fl->band[k] */
-  int on[STOKES_NWL];     /* lane k carries something */
+  float band[STOKES_NWL]; /* lane k's addition to band fl->band[k] (+0 outside the bands, or
+                             when the lane carries nothing) */
   float x, y, z;          /* Σ_k w_k x̄(λ_k), ... (before the 1 / ∫ ȳ dλ) */
   int live;               /* some lane carries something (else nothing is added) */
 } FilmAdd;
@@ -78,20 +86,14 @@ inline int film_weigh(const FilmLanes* fl, const float* L, FilmAdd* a, WAVEFRONT
   a->live = any(live);
   if (!a->live) return 1;
   const floatN w = select((floatN)(0.0f), Ln * fl->inv_np, live);
-  float wk[STOKES_NWL];
-  vstoreN(live, 0, a->on);
-  vstoreN(w, 0, wk);
-  int finite = 1;
-  for (int k = 0; k < STOKES_NWL; ++k) {
-    a->band[k] = wk[k] / band_step;
-    finite &= isfinite(a->band[k]);
-  }
+  const floatN band = w / band_step;
+  vstoreN(select((floatN)(0.0f), band, fl->in_band), 0, a->band);
   /* (scaled by inv_y_integral where they are added, in one expression as always: the
    * compiler may fuse that product into the addition) */
   a->x = lanes_sum(w * fl->x);
   a->y = lanes_sum(w * fl->y);
   a->z = lanes_sum(w * fl->z);
-  return finite && isfinite(a->x * inv_y_integral) && isfinite(a->y * inv_y_integral) &&
+  return all(isfinite(band)) && isfinite(a->x * inv_y_integral) && isfinite(a->y * inv_y_integral) &&
          isfinite(a->z * inv_y_integral);
 }
 
@@ -99,8 +101,8 @@ inline int film_weigh(const FilmLanes* fl, const float* L, FilmAdd* a, WAVEFRONT
 inline void film_add(uint pixel, int c, const FilmLanes* fl, const FilmAdd* a, WAVEFRONT_PARAMS) {
   if (!a->live) return;
   global float* bands = film_bands + ((size_t)pixel * STOKES_ROWS + c) * band_count;
-  for (int k = 0; k < STOKES_NWL; ++k)
-    if (a->on[k] && fl->band[k] >= 0 && fl->band[k] < band_count) bands[fl->band[k]] += a->band[k];
+  if (band_count > 0)
+    for (int k = 0; k < STOKES_NWL; ++k) bands[fl->band[k]] += a->band[k];
   const size_t o = ((size_t)pixel * STOKES_ROWS + c) * 3;
   film_xyz[o + 0] += a->x * inv_y_integral;
   film_xyz[o + 1] += a->y * inv_y_integral;
@@ -110,11 +112,11 @@ inline void film_add(uint pixel, int c, const FilmLanes* fl, const FilmAdd* a, W
 /* The wavelength weights w_k / Δ of a sample that was added, to the bands its lanes fell
  * in (once per sample, for every lane: the denominators of the band estimates). */
 inline void film_add_weights(uint pixel, const FilmLanes* fl, WAVEFRONT_PARAMS) {
+  if (band_count <= 0) return;
   global float* weights = film_band_weights + (size_t)pixel * band_count;
   float w[STOKES_NWL];
-  vstoreN(fl->inv_np, 0, w);
-  for (int k = 0; k < STOKES_NWL; ++k)
-    if (fl->band[k] >= 0 && fl->band[k] < band_count && isfinite(w[k])) weights[fl->band[k]] += w[k] / band_step;
+  vstoreN(select((floatN)(0.0f), fl->inv_np / band_step, fl->in_band & isfinite(fl->inv_np)), 0, w);
+  for (int k = 0; k < STOKES_NWL; ++k) weights[fl->band[k]] += w[k];
 }
 
 /* --clamp (sample_clamp > 0): the factor of each lane that limits its S0 radiance to
