@@ -217,6 +217,26 @@ inline void accumulate_path(int i, int from_slots, WAVEFRONT_PARAMS) {
   film_commit(i, finite, &fl, add, WAVEFRONT_ARGS);
 }
 
+/* A hint that the caches fetch what run q's work-item reads and writes (its slots'
+ * wavelengths and radiance, its pixel's bands, weights and XYZ), issued one work-item ahead:
+ * the film and the pool are far larger than the caches and each pixel's part is touched once
+ * per run, so without it accumulate waits on those misses. Under PoCL only (its kernel header
+ * defines _CL_OVERLOADABLE; OpenCL's prefetch() is a no-op there): elsewhere nothing, Oclgrind
+ * 21.10 cannot run llvm.prefetch. Changes no value. */
+inline void film_prefetch_run(int q, int per_pixel, WAVEFRONT_PARAMS) {
+#ifdef _CL_OVERLOADABLE
+  const size_t slot = (size_t)q * per_pixel;
+  const uint pixel = path_pixel[slot];
+  for (int o = 0; o < per_pixel * STOKES_NWL; o += 16) __builtin_prefetch(path_lambda + slot * STOKES_NWL + o, 0, 3);
+  for (int o = 0; o < per_pixel * STOKES_ROWS * STOKES_NWL; o += 16)
+    __builtin_prefetch(path_radiance + slot * STOKES_ROWS * STOKES_NWL + o, 0, 3);
+  for (int o = 0; o < STOKES_ROWS * band_count; o += 16)
+    __builtin_prefetch(film_bands + (size_t)pixel * STOKES_ROWS * band_count + o, 1, 3);
+  for (int o = 0; o < band_count; o += 16) __builtin_prefetch(film_band_weights + (size_t)pixel * band_count + o, 1, 3);
+  __builtin_prefetch(film_xyz + (size_t)pixel * STOKES_ROWS * 3, 1, 3);
+#endif
+}
+
 /* The paths that ended last bounce (the finished queue), or at the end of a run that fits
  * the pool its pixels, one work-item each: a pixel's GEN_SAMPLES paths lie in consecutive
  * slots and are added in sample order, so the pixel's part of the film stays in the core's
@@ -227,6 +247,7 @@ kernel void accumulate_film(WAVEFRONT_PARAMS) {
   if (q >= queue_counts[QUEUE_ACCUMULATE]) return;
   if (queue_counts[QUEUE_ACCUMULATE_SLOTS]) {
     const int per_pixel = queue_counts[QUEUE_GEN_SAMPLES];
+    if (q + 1 < queue_counts[QUEUE_ACCUMULATE]) film_prefetch_run(q + 1, per_pixel, WAVEFRONT_ARGS);
     for (int j = 0; j < per_pixel; ++j) accumulate_path(q * per_pixel + j, 1, WAVEFRONT_ARGS);
   } else {
     accumulate_path(finished_queue[q], 0, WAVEFRONT_ARGS);
