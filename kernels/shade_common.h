@@ -33,21 +33,21 @@ typedef struct {
 /* (filled through a pointer, not returned: a large struct returned by value is passed as a
  * noalias pointer, whose forced inlining leaves llvm.experimental.noalias.scope.decl calls
  * that Oclgrind 21.10 cannot run) */
-STOKES_INLINE void shade_point(int path, ShadePoint* out, WAVEFRONT_PARAMS) {
-  ShadePoint s;
-  s.depth = path_depth[path];
-  s.flags = path_flags[path];
+STOKES_INLINE void shade_point(int path, ShadePoint* s, WAVEFRONT_PARAMS) {
+  /* written into *s field by field: a local ShadePoint copied out at the end cost a 384-byte
+   * memcpy per vertex, and the first reads of s->m after it stalled on store forwarding */
+  s->depth = path_depth[path];
+  s->flags = path_flags[path];
   const float4 h = hit[path];
-  s.tri = triangles[as_int(h.w)];
-  s.m = materials[s.tri.w];
-  material_at(&s.m, s.tri, h.y, h.z, MATERIAL_AT_ARGS); /* material_textures.h, as sort_queue's */
-  s.wo_w = -ray_d[path].xyz;
-  s.v = vertex_make(positions, normals, s.tri, h, s.wo_w);
-  normal_map(&s.m, s.tri, h, s.wo_w, &s.v, normals, tangents, TEXTURE_ARGS); /* texture.h */
-  s.wo = to_local(&s.v, s.wo_w);
-  s.stream = sample_stream(seed, path_pixel[path], path_sample[path]);
-  vstoreN(vloadN(path, path_lambda), 0, s.lambda);
-  *out = s;
+  s->tri = triangles[as_int(h.w)];
+  s->m = materials[s->tri.w];
+  material_at(&s->m, s->tri, h.y, h.z, MATERIAL_AT_ARGS); /* material_textures.h, as sort_queue's */
+  s->wo_w = -ray_d[path].xyz;
+  s->v = vertex_make(positions, normals, s->tri, h, s->wo_w);
+  normal_map(&s->m, s->tri, h, s->wo_w, &s->v, normals, tangents, TEXTURE_ARGS); /* texture.h */
+  s->wo = to_local(&s->v, s->wo_w);
+  s->stream = sample_stream(seed, path_pixel[path], path_sample[path]);
+  vstoreN(vloadN(path, path_lambda), 0, s->lambda);
 }
 
 /* The uniform number `which` (sample_dims.h) of this vertex. */
