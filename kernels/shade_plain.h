@@ -15,7 +15,7 @@
 #include "roulette.h"
 
 /* 1: the path goes on (its next ray is set); 0: it ended here. */
-inline int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
+STOKES_INLINE int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   ShadePoint sp;
   shade_point(path, &sp, WAVEFRONT_ARGS);
   const Vertex v = sp.v;
