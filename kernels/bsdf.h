@@ -88,7 +88,7 @@ STOKES_INLINE void diffuse_eval(float3 wi, const float* reflectance, float* f, f
   vstoreN((floatN)(p), 0, pdf);
 }
 STOKES_INLINE int diffuse_sample(const float* reflectance, float u1, float u2, BsdfSample* s) {
-  s->wi = sample_cosine_hemisphere((float3)(0.0f, 0.0f, 1.0f), u1, u2);
+  s->wi = sample_cosine_hemisphere_local(u1, u2);
   s->wm = (float3)(0.0f, 0.0f, 1.0f);
   s->pdf = cosine_hemisphere_pdf(s->wi.z);
   s->delta = 0;

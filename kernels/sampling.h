@@ -34,6 +34,16 @@ inline float3 sample_cosine_hemisphere(float3 n, float u1, float u2) {
   return normalize(x * t + y * b + z * n);
 }
 
+/* The same about the local normal (0, 0, 1), without the normalisation: (r cos φ, r sin φ, z)
+ * with r² = u1 and z² = 1 − u1 is a unit vector to float rounding already (and the world
+ * direction made from it is normalised again), so the square root and division of normalize
+ * only moved its last bits. */
+inline float3 sample_cosine_hemisphere_local(float u1, float u2) {
+  const float r = sqrt(u1);
+  const float2 cs = unit_circle(u2);
+  return (float3)(r * cs.x, r * cs.y, sqrt(fmax(0.0f, 1.0f - u1)));
+}
+
 /* Uniform point on the triangle (p0, p1, p2); pdf = 1 / area. */
 inline float3 sample_triangle(float3 p0, float3 p1, float3 p2, float u1, float u2) {
   const float su = sqrt(u1);
