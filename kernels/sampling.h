@@ -113,29 +113,13 @@ inline float power_heuristic(float pf, float pg) {
   return r2 / (1.0f + r2);
 }
 
-/* The same for a batch of densities pg (one per lane), lane by lane: r = the smaller density
- * over the larger, w = 1 / (1 + r²) where pf >= pg, r² / (1 + r²) where not (two divisions
- * per lane, not four: each lane's ratio and quotient are the same as with both branches
- * computed). */
+/* The same for a batch of densities pg (one per lane), lane by lane. */
 inline floatN power_heuristicN(float pf, floatN pg) {
   if (!(pf > 0.0f)) return (floatN)(0.0f);
-  const floatN pfN = (floatN)(pf);
-  const intN hi = pfN >= pg;
-  const floatN r = select(pfN, pg, hi) / select(pg, pfN, hi);
-  floatN w = select(r * r, (floatN)(1.0f), hi) / (1.0f + r * r);
+  const floatN r_hi = pg / pf, r_lo = pf / pg;
+  floatN w = select(r_lo * r_lo / (1.0f + r_lo * r_lo), 1.0f / (1.0f + r_hi * r_hi), pf >= pg);
   if (isinf(pf)) w = select((floatN)(1.0f), (floatN)(0.5f), isinf(pg));
   return select(w, select((floatN)(0.0f), (floatN)(1.0f), pg == 0.0f), !(pg > 0.0f));
-}
-
-/* power_heuristicN for a batch whose lanes all have the density pg (the diffuse lobe), as
- * one scalar: the same bits as each of its lanes. */
-inline float power_heuristic_lane(float pf, float pg) {
-  if (!(pf > 0.0f)) return 0.0f;
-  if (!(pg > 0.0f)) return pg == 0.0f ? 1.0f : 0.0f;
-  if (isinf(pf)) return isinf(pg) ? 0.5f : 1.0f;
-  const int hi = pf >= pg;
-  const float r = hi ? pg / pf : pf / pg;
-  return (hi ? 1.0f : r * r) / (1.0f + r * r);
 }
 
 #endif

@@ -57,10 +57,7 @@ STOKES_INLINE int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
     /* the light sample through this vertex's BSDF (MIS-weighted, over its pdf), then
      * through the path's throughput */
     SpectralFilter vertex;
-    /* (diffuse: one pdf for every lane, so one scalar weight) */
-    const floatN w = ls.delta ? (floatN)(1.0f)
-                     : family == MATERIAL_DIFFUSE ? (floatN)(power_heuristic_lane(ls.pdf, pdf_lane[0]))
-                                                  : power_heuristicN(ls.pdf, vloadN(0, pdf_lane));
+    const floatN w = ls.delta ? (floatN)(1.0f) : power_heuristicN(ls.pdf, vloadN(0, pdf_lane));
     vstoreN(ok ? vloadN(0, f) * w * (fabs(wi.z) / ls.pdf) : (floatN)(0.0f), 0, vertex.v);
     const SpectralFilter through = filter_compose(&beta, &vertex);
     const SpectralLight contrib = filter_apply(&through, &ls.Le);
