@@ -14,16 +14,11 @@
 #define RR_START_DEPTH 3
 
 /* 1/q for a survivor, 0 for a path that ends here; `u` uniform in [0, 1). */
-inline float roulette_survive(float max_throughput, float eta_scale, float u) {
+inline float roulette_weight(uint depth, float max_throughput, float eta_scale, float u) {
+  if (depth + 1 < RR_START_DEPTH) return 1.0f;
   const float q = fmin(0.95f, max_throughput * eta_scale);
   return u < q ? 1.0f / q : 0.0f;
 }
-/* roulette_weight(depth, max_throughput, eta_scale, u): 1 before RR_START_DEPTH, else
- * roulette_survive. A macro so that `u` (a draw of the sampler, rng.h: three hashes and
- * two Owen scrambles) is evaluated only at the depths that play the roulette; `depth` is
- * evaluated twice. */
-#define roulette_weight(depth, max_throughput, eta_scale, u) \
-  ((depth) + 1 < RR_START_DEPTH ? 1.0f : roulette_survive((max_throughput), (eta_scale), (u)))
 
 /* η̃ after a vertex: times η² for a refraction with relative index η. */
 inline float eta_scale_after(float eta_scale, int transmitted, float eta) {

@@ -70,9 +70,8 @@ STOKES_INLINE int single_lane_of(uint flags, const float* alive) {
 STOKES_INLINE int shade_light_sample(const ShadePoint* s, LightSample* ls, WAVEFRONT_PARAMS) {
   if (light_count == 0) return 0;
   const float2 u = shade_pair(s, DIM_LIGHT_U);
-  /* one light: light_choose needs no number (and the sampler's draw costs three hashes) */
   return light_sample(lights, light_count, spectra, positions, triangles, s->v.p, s->lambda,
-                      light_count > 1 ? shade_uniform(s, DIM_LIGHT_CHOICE) : 0.0f, u.x, u.y, ls, TEXTURE_ARGS);
+                      shade_uniform(s, DIM_LIGHT_CHOICE), u.x, u.y, ls, TEXTURE_ARGS);
 }
 
 /* The flags after a BSDF sample: the last-vertex bits replaced by this sample's. */
