@@ -14,7 +14,11 @@
 #include "texture.h"
 #include "roulette.h"
 
-/* 1: the path goes on (its next ray is set); 0: it ended here. */
+/* 1: the path goes on (its next ray is set); 0: it ended here. Forced inline (unlike the
+ * other vertex functions, config.h): each family's case of trace.cl's shade_here gets its own
+ * copy with only that family's code, where PoCL had kept one function testing the family at
+ * run time (the Cornell box's path kernel about 4 % faster, its cold compile about 6 % longer;
+ * with --polarization off, three copies: metals_glass's cold compile about 5 % longer). */
 STOKES_INLINE int shade_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   ShadePoint sp;
   shade_point(path, &sp, WAVEFRONT_ARGS);
