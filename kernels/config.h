@@ -10,8 +10,10 @@
 /* For the helpers a vertex function calls with the whole parameter list (WAVEFRONT_ARGS)
  * and the small hot BSDF pieces: PoCL's inliner leaves them as calls, each passing some
  * sixty arguments through the stack. Forced inline: the Cornell box's path kernel about
- * 15 % faster (interleaved runs). The vertex functions themselves stay calls: inlining
- * them into every family's case doubles the path kernel's compile time. */
+ * 15 % faster (interleaved runs). The vertex functions stay calls, except the plain
+ * one (shade_plain.h: shade_vertex, the hottest, inlined into each family's case for
+ * 5-8 % more compile time): inlining them all into every family's case doubles the path
+ * kernel's compile time. */
 #define STOKES_INLINE inline __attribute__((always_inline))
 
 #ifndef STOKES_NWL
