@@ -57,6 +57,55 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
     for (int k = 0; k < STOKES_NWL; ++k) path_row[COMP(c, k, path)] = row[c][k];
 }
 
+/* A row c of the path for every lane as four floatN, its components (x, y, z, w) across the
+ * lanes, from the N float4 of the pool layout (COMP), and back: the vertex's row update
+ * runs on the lanes as vectors instead of lane by lane. */
+STOKES_INLINE void rows_split(const float4* r, floatN* x, floatN* y, floatN* z, floatN* w) {
+#if STOKES_NWL == 4
+  const float16 a = vload16(0, (const float*)r);
+  *x = a.s048c;
+  *y = a.s159d;
+  *z = a.s26ae;
+  *w = a.s37bf;
+#elif STOKES_NWL == 8
+  const float16 a = vload16(0, (const float*)r), b = vload16(1, (const float*)r);
+  *x = (float8)(a.s048c, b.s048c);
+  *y = (float8)(a.s159d, b.s159d);
+  *z = (float8)(a.s26ae, b.s26ae);
+  *w = (float8)(a.s37bf, b.s37bf);
+#else
+  const float16 a = vload16(0, (const float*)r), b = vload16(1, (const float*)r);
+  const float16 c = vload16(2, (const float*)r), d = vload16(3, (const float*)r);
+  *x = (float16)(a.s048c, b.s048c, c.s048c, d.s048c);
+  *y = (float16)(a.s159d, b.s159d, c.s159d, d.s159d);
+  *z = (float16)(a.s26ae, b.s26ae, c.s26ae, d.s26ae);
+  *w = (float16)(a.s37bf, b.s37bf, c.s37bf, d.s37bf);
+#endif
+}
+
+STOKES_INLINE void rows_join_store(floatN x, floatN y, floatN z, floatN w, global float4* dst) {
+  global float* d = (global float*)dst;
+#if STOKES_NWL == 4
+  const float8 xy = __builtin_shufflevector(x, y, 0, 4, 1, 5, 2, 6, 3, 7);
+  const float8 zw = __builtin_shufflevector(z, w, 0, 4, 1, 5, 2, 6, 3, 7);
+  vstore16(__builtin_shufflevector(xy, zw, 0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15), 0, d);
+#elif STOKES_NWL == 8
+  const float16 xy = __builtin_shufflevector(x, y, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
+  const float16 zw = __builtin_shufflevector(z, w, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
+  vstore16(__builtin_shufflevector(xy, zw, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, d);
+  vstore16(__builtin_shufflevector(xy, zw, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, d);
+#else
+  const float16 xy0 = __builtin_shufflevector(x, y, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const float16 xy1 = __builtin_shufflevector(x, y, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+  const float16 zw0 = __builtin_shufflevector(z, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const float16 zw1 = __builtin_shufflevector(z, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+  vstore16(__builtin_shufflevector(xy0, zw0, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, d);
+  vstore16(__builtin_shufflevector(xy0, zw0, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, d);
+  vstore16(__builtin_shufflevector(xy1, zw1, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 2, d);
+  vstore16(__builtin_shufflevector(xy1, zw1, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 3, d);
+#endif
+}
+
 #if STOKES_POLARISATION
 /* 1: the path goes on (its next ray is set); 0: it ended here. */
 inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
@@ -197,55 +246,70 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float dm = dot(wo, bs.wm);
   const float3 s = family == MATERIAL_DIFFUSE ? frame_any(wi_w) : frame_s(wm_w, wo_w);
   const MuellerMatrix rot = mueller_rotate_frame_between(s, frame, wo_w);
-  /* a dielectric of constant index has one Fresnel matrix for every lane */
-  const int one_matrix = family == MATERIAL_DIELECTRIC && !dispersive;
-  MuellerMatrix rot_M; /* then R(θ) · M once, not per lane and row */
-  if (one_matrix) {
+  const float c2 = rot.r[1].y, s2 = rot.r[1].z; /* R(θ) of convention 4 */
+  /* Every Fresnel matrix here has the form of mueller_from_amplitudes, [A B 0 0; B A 0 0;
+   * 0 0 C −D; 0 0 D C]: its four entries per lane, times the lane's scale, as vectors. A
+   * dielectric of constant index has one matrix for every lane; otherwise the reflection
+   * amplitudes of every lane at once (one microfacet, one angle). */
+  const floatN scale = vloadN(0, bs.scale);
+  floatN A, B, C, D;
+  if (family == MATERIAL_DIFFUSE) { /* the depolariser: every row keeps its S0 entry */
+    A = scale;
+    B = C = D = (floatN)(0.0f);
+  } else if (family == MATERIAL_DIELECTRIC && !dispersive) {
     const MuellerMatrix M_all =
         bs.transmitted ? mueller_fresnel_transmission(dm, pa[0]) : mueller_fresnel_reflection(dm, (cfloat)(pa[0], 0.0f));
-    rot_M = mueller_mul(&rot, &M_all);
-  }
-  /* otherwise the reflection amplitudes of every lane at once (one microfacet, one angle) */
-  float rs_re[STOKES_NWL], rs_im[STOKES_NWL], rp_re[STOKES_NWL], rp_im[STOKES_NWL];
-  if (family != MATERIAL_DIFFUSE && !bs.transmitted && !one_matrix) {
+    A = M_all.r[0].x * scale;
+    B = M_all.r[0].y * scale;
+    C = M_all.r[2].z * scale;
+    D = M_all.r[3].z * scale;
+  } else if (!bs.transmitted) {
     cfloatN rsN, rpN;
     fresnel_reflection_amplitudesN(dm, vloadN(0, pa), vloadN(0, pb), &rsN, &rpN);
-    vstoreN(rsN.re, 0, rs_re);
-    vstoreN(rsN.im, 0, rs_im);
-    vstoreN(rpN.re, 0, rp_re);
-    vstoreN(rpN.im, 0, rp_im);
-  }
-  float maxr = 0.0f;
-  for (int k = 0; k < STOKES_NWL; ++k) {
-    if (bs.scale[k] == 0.0f) {
-      for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = (float4)(0.0f);
-      continue;
+    const floatN fs = rsN.re * rsN.re + rsN.im * rsN.im, fp = rpN.re * rpN.re + rpN.im * rpN.im;
+    A = 0.5f * (fs + fp) * scale;
+    B = 0.5f * (fs - fp) * scale;
+    C = (rsN.re * rpN.re + rsN.im * rpN.im) * scale;
+    D = (rsN.re * rpN.im - rsN.im * rpN.re) * scale;
+  } else { /* a dispersive refraction: a matrix per lane */
+    float a[STOKES_NWL], b[STOKES_NWL], cc[STOKES_NWL], d[STOKES_NWL];
+    for (int k = 0; k < STOKES_NWL; ++k) {
+      const MuellerMatrix M = mueller_fresnel_transmission(dm, pa[k]);
+      a[k] = M.r[0].x;
+      b[k] = M.r[0].y;
+      cc[k] = M.r[2].z;
+      d[k] = M.r[3].z;
     }
-    if (family == MATERIAL_DIFFUSE) { /* the depolariser: every row keeps its S0 entry */
-      for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = (float4)(row[c][k].x * bs.scale[k], 0.0f, 0.0f, 0.0f);
+    A = vloadN(0, a) * scale;
+    B = vloadN(0, b) * scale;
+    C = vloadN(0, cc) * scale;
+    D = vloadN(0, d) * scale;
+  }
+  const intN dead = scale == 0.0f;
+  floatN rx[STOKES_ROWS], ry[STOKES_ROWS], rz[STOKES_ROWS], rw[STOKES_ROWS];
+  for (int c = 0; c < STOKES_ROWS; ++c) {
+    floatN x, y, z, w;
+    rows_split(&row[c][0], &x, &y, &z, &w);
+    if (family == MATERIAL_DIFFUSE) {
+      rx[c] = select(x * A, (floatN)(0.0f), dead);
+      ry[c] = rz[c] = rw[c] = (floatN)(0.0f);
     } else {
-      if (one_matrix) {
-        for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = row_times_matrix(row[c][k], &rot_M) * bs.scale[k];
-      } else {
-        const MuellerMatrix M = bs.transmitted ? mueller_fresnel_transmission(dm, pa[k])
-                                               : mueller_from_amplitudes((cfloat)(rs_re[k], rs_im[k]),
-                                                                         (cfloat)(rp_re[k], rp_im[k]), 1.0f);
-        for (int c = 0; c < STOKES_ROWS; ++c) {
-          const float4 rs = row_times_matrix(row[c][k], &rot);
-          row[c][k] = row_times_matrix(rs, &M) * bs.scale[k];
-        }
-      }
+      /* row · R(θ), then · M */
+      const floatN yr = c2 * y - s2 * z, zr = s2 * y + c2 * z;
+      rx[c] = select(A * x + B * yr, (floatN)(0.0f), dead);
+      ry[c] = select(B * x + A * yr, (floatN)(0.0f), dead);
+      rz[c] = select(C * zr + D * w, (floatN)(0.0f), dead);
+      rw[c] = select(C * w - D * zr, (floatN)(0.0f), dead);
     }
-    maxr = fmax(maxr, row[0][k].x);
   }
+  const float maxr = fmax(0.0f, lanes_max(rx[0]));
   if (!(maxr > 0.0f)) return 0;
   const float eta_scale = eta_scale_after(path_eta_scale[path], bs.transmitted,
                                           pa[bs.kept_lane >= 0 ? bs.kept_lane : max(single_lane, 0)]);
   const float rr = roulette_weight(sp.depth, maxr, eta_scale, shade_uniform(&sp, DIM_ROULETTE));
   if (rr == 0.0f) return 0;
   for (int c = 0; c < STOKES_ROWS; ++c)
-    for (int k = 0; k < STOKES_NWL; ++k) row[c][k] *= rr;
-  rows_store(path, pool, path_row, row);
+    rows_join_store(rx[c] * rr, ry[c] * rr, rz[c] * rr, rw[c] * rr, &path_row[COMP(c, 0, path)]);
   path_eta_scale[path] = eta_scale;
   path_frame[path] = (float4)(s, 0.0f);
   path_continue_from(path, &sp, wi_w, gcos, bs.pdf, flags_after_sample(flags, bs.delta, bs.kept_lane) | PATH_FLAG_POLARISED,
