@@ -124,8 +124,10 @@ inline void conductor_eval(float3 wo, float3 wi, float alpha, const float* n, co
   vstoreN(ok ? scale * fresnel_conductorN(dm, vloadN(0, n), vloadN(0, k)) : (floatN)(0.0f), 0, f);
 }
 
-inline int conductor_sample(float3 wo, float alpha, const float* n, const float* k, float u1,
-                            float u2, BsdfSample* s) {
+/* want_weight 0: only the Fresnel-free scale (the polarised state, whose Fresnel factor is a
+ * Mueller matrix), s->weight left unset. */
+STOKES_INLINE int conductor_sample_lobe(float3 wo, float alpha, const float* n, const float* k, float u1,
+                                        float u2, const int want_weight, BsdfSample* s) {
   s->kept_lane = -1;
   if (alpha < SMOOTH_ALPHA) {
     s->wi = (float3)(-wo.x, -wo.y, wo.z);
@@ -134,7 +136,7 @@ inline int conductor_sample(float3 wo, float alpha, const float* n, const float*
     s->delta = 1;
     s->transmitted = 0;
     vstoreN((floatN)(1.0f), 0, s->scale);
-    vstoreN(fresnel_conductorN(wo.z, vloadN(0, n), vloadN(0, k)), 0, s->weight);
+    if (want_weight) vstoreN(fresnel_conductorN(wo.z, vloadN(0, n), vloadN(0, k)), 0, s->weight);
     return 1;
   }
   const float3 wm = ggx_sample_visible_normal(wo, alpha, u1, u2);
@@ -148,17 +150,38 @@ inline int conductor_sample(float3 wo, float alpha, const float* n, const float*
   s->pdf = ggx_visible_normal_pdf(wo, wm, alpha) / (4.0f * dm);
   const float g = ggx_G2(wo, wi, alpha) / ggx_G1(wo, alpha);
   vstoreN((floatN)(g), 0, s->scale);
-  vstoreN(g * fresnel_conductorN(dm, vloadN(0, n), vloadN(0, k)), 0, s->weight);
+  if (want_weight) vstoreN(g * fresnel_conductorN(dm, vloadN(0, n), vloadN(0, k)), 0, s->weight);
   return 1;
+}
+inline int conductor_sample(float3 wo, float alpha, const float* n, const float* k, float u1,
+                            float u2, BsdfSample* s) {
+  return conductor_sample_lobe(wo, alpha, n, k, u1, u2, 1, s);
 }
 
 /* ---- dielectric ------------------------------------------------------------------- */
 /* Lanes taking part in the reflect/refract choice: all, or only the kept one. */
+/* fresnel_dielectric (fresnel.h) for every lane at one angle, as vectors: the same operations
+ * lane by lane. */
+inline floatN fresnel_dielectricN(float cos_i, floatN eta) {
+  cos_i = clamp(cos_i, 0.0f, 1.0f);
+  const floatN sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
+  const floatN cos_t = sqrt(fmax(1.0f - sin2_t, 0.0f));
+  const floatN rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+  const floatN rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+  return select(0.5f * (rs * rs + rp * rp), (floatN)(1.0f), sin2_t >= 1.0f);
+}
+/* The mean of the lanes' Fresnel terms F over the lanes taking part (summed in lane order). */
+inline float mean_of_lanes(const float* F, int single_lane) {
+  if (single_lane >= 0) return F[single_lane];
+  float sum = 0.0f;
+  for (int l = 0; l < STOKES_NWL; ++l) sum += F[l];
+  return sum * (1.0f / STOKES_NWL);
+}
 inline float mean_fresnel(float c, const float* eta, int single_lane) {
   if (single_lane >= 0) return fresnel_dielectric(c, eta[single_lane]);
-  float sum = 0.0f;
-  for (int l = 0; l < STOKES_NWL; ++l) sum += fresnel_dielectric(c, eta[l]);
-  return sum * (1.0f / STOKES_NWL);
+  float F[STOKES_NWL];
+  vstoreN(fresnel_dielectricN(c, vloadN(0, eta)), 0, F);
+  return mean_of_lanes(F, -1);
 }
 
 /* The Fresnel-free part of the rough dielectric BSDF per lane for a pair of directions
@@ -225,7 +248,9 @@ inline int dielectric_sample(float3 wo, float alpha, const float* eta, int singl
   const float3 wm = rough ? ggx_sample_visible_normal(wo, alpha, u1, u2) : (float3)(0.0f, 0.0f, 1.0f);
   const float dm = dot(wo, wm);
   if (dm <= 0.0f) return 0;
-  const float pr = mean_fresnel(dm, eta, single_lane);
+  float F[STOKES_NWL]; /* every lane's Fresnel term at wm: the choice's mean and the weights */
+  vstoreN(fresnel_dielectricN(dm, vloadN(0, eta)), 0, F);
+  const float pr = mean_of_lanes(F, single_lane);
   if (u3 < pr) { /* reflection */
     const float3 wi = reflect_local(wo, wm);
     if (wi.z <= 0.0f) return 0;
@@ -237,7 +262,7 @@ inline int dielectric_sample(float3 wo, float alpha, const float* eta, int singl
     const float gw = rough ? ggx_G2(wo, wi, alpha) / ggx_G1(wo, alpha) : 1.0f;
     for (int l = 0; l < STOKES_NWL; ++l) {
       s->scale[l] = (single_lane >= 0 && l != single_lane) ? 0.0f : gw / pr;
-      s->weight[l] = s->scale[l] * fresnel_dielectric(dm, eta[l]);
+      s->weight[l] = s->scale[l] * F[l];
     }
     return 1;
   }
@@ -267,7 +292,7 @@ inline int dielectric_sample(float3 wo, float alpha, const float* eta, int singl
       continue;
     }
     s->scale[l] = split * gw / pt / (eta[l] * eta[l]);
-    s->weight[l] = s->scale[l] * (1.0f - fresnel_dielectric(dm, eta[l]));
+    s->weight[l] = s->scale[l] * (1.0f - F[l]);
   }
   s->kept_lane = (single_lane < 0 && lane >= 0) ? lane : -1;
   return 1;

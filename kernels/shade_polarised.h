@@ -234,7 +234,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   if (family == MATERIAL_DIFFUSE)
     ok = diffuse_sample(pa, u1, u2, &bs);
   else if (family == MATERIAL_CONDUCTOR)
-    ok = conductor_sample(wo, alpha, pa, pb, u1, u2, &bs);
+    ok = conductor_sample_lobe(wo, alpha, pa, pb, u1, u2, 0, &bs);
   else
     ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2, shade_uniform(&sp, DIM_BSDF_LOBE),
                            shade_uniform(&sp, DIM_BSDF_LANE), &bs);
