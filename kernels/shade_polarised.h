@@ -177,6 +177,47 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
         const float3 s = frame_s(to_world(&v, wm[single_lane >= 0 ? single_lane : 0]), wo_w);
         rot_shared = mueller_rotate_frame_between(s, frame, wo_w);
       }
+      if (family == MATERIAL_DIFFUSE || (shared_wm && !(ls.dolp > 0.0f))) {
+        /* unpolarised light and one (micro)normal: column 0 of the Mueller matrix, (F0, F1, 0, 0),
+         * and the rows, for the lanes as vectors */
+        float cm[STOKES_NWL];
+        for (int k = 0; k < STOKES_NWL; ++k)
+          cm[k] = scale[k] == 0.0f
+                      ? 0.0f
+                      : scale[k] * cos_i * (ls.delta ? 1.0f : power_heuristic(ls.pdf, pdf_lane[k])) / ls.pdf * ls.Le.v[k];
+        const floatN common = vloadN(0, cm);
+        const intN dead = vloadN(0, scale) == 0.0f;
+        floatN f0 = (floatN)(1.0f), f1 = (floatN)(0.0f);
+        float c2 = 1.0f, s2 = 0.0f;
+        if (family != MATERIAL_DIFFUSE) {
+          const int k0 = single_lane >= 0 ? single_lane : 0;
+          const float dm = dot(wo, wm[k0]);
+          c2 = rot_shared.r[1].y;
+          s2 = rot_shared.r[1].z;
+          if (transmitted) { /* a constant index: one matrix */
+            const MuellerMatrix M = mueller_fresnel_transmission(dm, pa[k0]);
+            f0 = (floatN)(M.r[0].x);
+            f1 = (floatN)(M.r[1].x);
+          } else {
+            cfloatN rsN, rpN;
+            fresnel_reflection_amplitudesN(dm, vloadN(0, pa), vloadN(0, pb), &rsN, &rpN);
+            const floatN fs = rsN.re * rsN.re + rsN.im * rsN.im, fp = rpN.re * rpN.re + rpN.im * rpN.im;
+            f0 = 0.5f * (fs + fp);
+            f1 = 0.5f * (fs - fp);
+          }
+        }
+        for (int c = 0; c < STOKES_ROWS; ++c) {
+          floatN x, y, z, w;
+          rows_split(&row[c][0], &x, &y, &z, &w);
+          floatN t;
+          if (family == MATERIAL_DIFFUSE) /* depolarising: only S0 of the light counts */
+            t = x * common;
+          else /* (row · R(θ)) · column 0 */
+            t = (x * f0 + (c2 * y - s2 * z) * f1) * common;
+          vstoreN(select(t, (floatN)(0.0f), dead), 0, contrib[c]);
+        }
+        any = lanes_any_positive(vloadN(0, contrib[0]));
+      } else
       for (int k = 0; k < STOKES_NWL; ++k) {
         for (int c = 0; c < STOKES_ROWS; ++c) contrib[c][k] = 0.0f;
         if (scale[k] == 0.0f) continue;
