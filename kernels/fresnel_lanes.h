@@ -21,21 +21,24 @@ inline cfloatN cN_mul(cfloatN a, cfloatN b) {
   r.im = a.re * b.im + a.im * b.re;
   return r;
 }
+/* (each division of a lane's branch once: the branch's operands are selected before it, not
+ * both branches' quotients after) */
 inline cfloatN cN_div(cfloatN a, cfloatN b) {
   const intN real_major = fabs(b.re) >= fabs(b.im);
-  const floatN r = select(b.re / b.im, b.im / b.re, real_major);
+  const floatN r = select(b.re, b.im, real_major) / select(b.im, b.re, real_major);
   const floatN den = select(b.re * r + b.im, b.re + b.im * r, real_major);
   cfloatN q;
-  q.re = select((a.re * r + a.im) / den, (a.re + a.im * r) / den, real_major);
-  q.im = select((a.im * r - a.re) / den, (a.im - a.re * r) / den, real_major);
+  q.re = select(a.re * r + a.im, a.re + a.im * r, real_major) / den;
+  q.im = select(a.im * r - a.re, a.im - a.re * r, real_major) / den;
   return q;
 }
 inline cfloatN cN_sqrt(cfloatN a) {
   const floatN t = sqrt(0.5f * (fabs(a.re) + sqrt(a.re * a.re + a.im * a.im)));
   const intN zero = a.re == 0.0f && a.im == 0.0f, nonneg = a.re >= 0.0f;
+  const floatN q = select(fabs(a.im), a.im, nonneg) / (2.0f * t);
   cfloatN r;
-  r.re = select(fabs(a.im) / (2.0f * t), t, nonneg);
-  r.im = select(copysign(t, a.im), a.im / (2.0f * t), nonneg);
+  r.re = select(q, t, nonneg);
+  r.im = select(copysign(t, a.im), q, nonneg);
   r.re = select(r.re, (floatN)(0.0f), zero);
   r.im = select(r.im, a.im, zero);
   return r;

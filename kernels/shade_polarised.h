@@ -58,52 +58,82 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
 }
 
 /* A row c of the path for every lane as four floatN, its components (x, y, z, w) across the
- * lanes, from the N float4 of the pool layout (COMP), and back: the vertex's row update
- * runs on the lanes as vectors instead of lane by lane. */
-STOKES_INLINE void rows_split(const float4* r, floatN* x, floatN* y, floatN* z, floatN* w) {
+ * lanes, from the N float4 of the pool layout (COMP, path_args.h), and back: the polarised
+ * vertex updates its rows on the lanes as vectors instead of lane by lane. The bodies are
+ * macros for the two address spaces (the pool and a private copy). */
 #if STOKES_NWL == 4
-  const float16 a = vload16(0, (const float*)r);
-  *x = a.s048c;
-  *y = a.s159d;
-  *z = a.s26ae;
-  *w = a.s37bf;
+#define ROWS_SPLIT_(src, x, y, z, w) \
+  do {                                 \
+    const float16 a_ = vload16(0, src); \
+    *(x) = a_.s048c;                   \
+    *(y) = a_.s159d;                   \
+    *(z) = a_.s26ae;                   \
+    *(w) = a_.s37bf;                   \
+  } while (0)
+#define ROWS_JOIN_(x, y, z, w, dst)                                                                          \
+  do {                                                                                                     \
+    const float8 xy_ = __builtin_shufflevector(x, y, 0, 4, 1, 5, 2, 6, 3, 7);                              \
+    const float8 zw_ = __builtin_shufflevector(z, w, 0, 4, 1, 5, 2, 6, 3, 7);                              \
+    vstore16(__builtin_shufflevector(xy_, zw_, 0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15), 0, dst); \
+  } while (0)
 #elif STOKES_NWL == 8
-  const float16 a = vload16(0, (const float*)r), b = vload16(1, (const float*)r);
-  *x = (float8)(a.s048c, b.s048c);
-  *y = (float8)(a.s159d, b.s159d);
-  *z = (float8)(a.s26ae, b.s26ae);
-  *w = (float8)(a.s37bf, b.s37bf);
+#define ROWS_SPLIT_(src, x, y, z, w)                                \
+  do {                                                              \
+    const float16 a_ = vload16(0, src), b_ = vload16(1, src);       \
+    *(x) = (float8)(a_.s048c, b_.s048c);                            \
+    *(y) = (float8)(a_.s159d, b_.s159d);                            \
+    *(z) = (float8)(a_.s26ae, b_.s26ae);                            \
+    *(w) = (float8)(a_.s37bf, b_.s37bf);                            \
+  } while (0)
+#define ROWS_JOIN_(x, y, z, w, dst)                                                                                \
+  do {                                                                                                           \
+    const float16 xy_ = __builtin_shufflevector(x, y, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
+    const float16 zw_ = __builtin_shufflevector(z, w, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
+    vstore16(__builtin_shufflevector(xy_, zw_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);  \
+    vstore16(__builtin_shufflevector(xy_, zw_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
+  } while (0)
 #else
-  const float16 a = vload16(0, (const float*)r), b = vload16(1, (const float*)r);
-  const float16 c = vload16(2, (const float*)r), d = vload16(3, (const float*)r);
-  *x = (float16)(a.s048c, b.s048c, c.s048c, d.s048c);
-  *y = (float16)(a.s159d, b.s159d, c.s159d, d.s159d);
-  *z = (float16)(a.s26ae, b.s26ae, c.s26ae, d.s26ae);
-  *w = (float16)(a.s37bf, b.s37bf, c.s37bf, d.s37bf);
+#define ROWS_SPLIT_(src, x, y, z, w)                                             \
+  do {                                                                           \
+    const float16 a_ = vload16(0, src), b_ = vload16(1, src);                    \
+    const float16 c_ = vload16(2, src), d_ = vload16(3, src);                    \
+    *(x) = (float16)(a_.s048c, b_.s048c, c_.s048c, d_.s048c);                    \
+    *(y) = (float16)(a_.s159d, b_.s159d, c_.s159d, d_.s159d);                    \
+    *(z) = (float16)(a_.s26ae, b_.s26ae, c_.s26ae, d_.s26ae);                    \
+    *(w) = (float16)(a_.s37bf, b_.s37bf, c_.s37bf, d_.s37bf);                    \
+  } while (0)
+#define ROWS_JOIN_(x, y, z, w, dst)                                                                                   \
+  do {                                                                                                              \
+    const float16 xy0_ = __builtin_shufflevector(x, y, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
+    const float16 xy1_ = __builtin_shufflevector(x, y, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
+    const float16 zw0_ = __builtin_shufflevector(z, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
+    const float16 zw1_ = __builtin_shufflevector(z, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
+    vstore16(__builtin_shufflevector(xy0_, zw0_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);   \
+    vstore16(__builtin_shufflevector(xy0_, zw0_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
+    vstore16(__builtin_shufflevector(xy1_, zw1_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 2, dst);   \
+    vstore16(__builtin_shufflevector(xy1_, zw1_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 3, dst); \
+  } while (0)
 #endif
-}
 
-STOKES_INLINE void rows_join_store(floatN x, floatN y, floatN z, floatN w, global float4* dst) {
-  global float* d = (global float*)dst;
-#if STOKES_NWL == 4
-  const float8 xy = __builtin_shufflevector(x, y, 0, 4, 1, 5, 2, 6, 3, 7);
-  const float8 zw = __builtin_shufflevector(z, w, 0, 4, 1, 5, 2, 6, 3, 7);
-  vstore16(__builtin_shufflevector(xy, zw, 0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15), 0, d);
-#elif STOKES_NWL == 8
-  const float16 xy = __builtin_shufflevector(x, y, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
-  const float16 zw = __builtin_shufflevector(z, w, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);
-  vstore16(__builtin_shufflevector(xy, zw, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, d);
-  vstore16(__builtin_shufflevector(xy, zw, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, d);
-#else
-  const float16 xy0 = __builtin_shufflevector(x, y, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
-  const float16 xy1 = __builtin_shufflevector(x, y, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
-  const float16 zw0 = __builtin_shufflevector(z, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
-  const float16 zw1 = __builtin_shufflevector(z, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
-  vstore16(__builtin_shufflevector(xy0, zw0, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, d);
-  vstore16(__builtin_shufflevector(xy0, zw0, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, d);
-  vstore16(__builtin_shufflevector(xy1, zw1, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 2, d);
-  vstore16(__builtin_shufflevector(xy1, zw1, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 3, d);
-#endif
+/* rows_load's rows as vectors: rx[c] (.x of row c for every lane), ry, rz, rw. */
+STOKES_INLINE void rows_loadN(int path, uint flags, global const float* path_beta, global const float4* path_row,
+                              global const float4* path_frame, float3 wo_w, floatN* rx, floatN* ry, floatN* rz,
+                              floatN* rw, float3* frame) {
+  if (flags & PATH_FLAG_POLARISED) {
+    for (int c = 0; c < STOKES_ROWS; ++c)
+      ROWS_SPLIT_((global const float*)&path_row[COMP(c, 0, path)], &rx[c], &ry[c], &rz[c], &rw[c]);
+    *frame = path_frame[path].xyz;
+  } else {
+    const int identity = !(flags & PATH_FLAG_DEPOLARISED);
+    const floatN b = vloadN(path, path_beta), bi = identity ? b : (floatN)(0.0f);
+    for (int c = 0; c < STOKES_ROWS; ++c) {
+      rx[c] = c == 0 ? b : (floatN)(0.0f);
+      ry[c] = c == 1 ? bi : (floatN)(0.0f);
+      rz[c] = c == 2 ? bi : (floatN)(0.0f);
+      rw[c] = c == 3 ? bi : (floatN)(0.0f);
+    }
+    *frame = identity ? path_frame[path].xyz : frame_any(wo_w);
+  }
 }
 
 #if STOKES_POLARISATION
@@ -117,16 +147,16 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const Vertex v = sp.v;
 
   float pa[STOKES_NWL], pb[STOKES_NWL];
-  float4 row[STOKES_ROWS][STOKES_NWL];
+  floatN rx[STOKES_ROWS], ry[STOKES_ROWS], rz[STOKES_ROWS], rw[STOKES_ROWS];
   float3 frame;
-  rows_load(path, pool, flags, path_beta, path_row, path_frame, wo_w, row, &frame);
+  rows_loadN(path, flags, path_beta, path_row, path_frame, wo_w, rx, ry, rz, rw, &frame);
 
   const int dispersive = material_lanes(family, &m, spectra, sp.lambda, v.entering, pa, pb);
   if (family == MATERIAL_DIFFUSE) texture_reflectance(&m, sp.tri, hit[path], sp.depth, dot(wo_w, v.ng), sp.lambda, pa,
                                                      TEXTURE_ARGS, TEXTURE_LOD_ARGS);
   if (family == MATERIAL_DIFFUSE) vertex_colour(&m, sp.tri, hit[path].y, hit[path].z, sp.lambda, pa, VERTEX_COLOUR_ARGS);
   float alive[STOKES_NWL];
-  for (int k = 0; k < STOKES_NWL; ++k) alive[k] = row[0][k].x;
+  vstoreN(rx[0], 0, alive);
   const int single_lane = single_lane_of(flags, alive);
   if (single_lane == -2) return 0;
   if (family == MATERIAL_CONDUCTOR) /* a base colour texture's metal (material_textures.h) */
@@ -207,17 +237,17 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
           }
         }
         for (int c = 0; c < STOKES_ROWS; ++c) {
-          floatN x, y, z, w;
-          rows_split(&row[c][0], &x, &y, &z, &w);
           floatN t;
           if (family == MATERIAL_DIFFUSE) /* depolarising: only S0 of the light counts */
-            t = x * common;
+            t = rx[c] * common;
           else /* (row · R(θ)) · column 0 */
-            t = (x * f0 + (c2 * y - s2 * z) * f1) * common;
+            t = (rx[c] * f0 + (c2 * ry[c] - s2 * rz[c]) * f1) * common;
           vstoreN(select(t, (floatN)(0.0f), dead), 0, contrib[c]);
         }
         any = lanes_any_positive(vloadN(0, contrib[0]));
-      } else
+      } else {
+      float4 row[STOKES_ROWS][STOKES_NWL]; /* polarised light, or a dispersive refraction: lane by lane */
+      for (int c = 0; c < STOKES_ROWS; ++c) ROWS_JOIN_(rx[c], ry[c], rz[c], rw[c], (float*)&row[c][0]);
       for (int k = 0; k < STOKES_NWL; ++k) {
         for (int c = 0; c < STOKES_ROWS; ++c) contrib[c][k] = 0.0f;
         if (scale[k] == 0.0f) continue;
@@ -262,6 +292,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
           contrib[c][k] = (rs.x * col.x + rs.y * col.y) * common;
         }
         any |= contrib[0][k] > 0.0f;
+      }
       }
       if (any) shadow_send(&ls, v.p, v.ng, gcos, path, STOKES_ROWS, &contrib[0][0], WAVEFRONT_ARGS);
     }
@@ -327,10 +358,8 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
     D = vloadN(0, d) * scale;
   }
   const intN dead = scale == 0.0f;
-  floatN rx[STOKES_ROWS], ry[STOKES_ROWS], rz[STOKES_ROWS], rw[STOKES_ROWS];
   for (int c = 0; c < STOKES_ROWS; ++c) {
-    floatN x, y, z, w;
-    rows_split(&row[c][0], &x, &y, &z, &w);
+    const floatN x = rx[c], y = ry[c], z = rz[c], w = rw[c];
     if (family == MATERIAL_DIFFUSE) {
       rx[c] = select(x * A, (floatN)(0.0f), dead);
       ry[c] = rz[c] = rw[c] = (floatN)(0.0f);
@@ -350,7 +379,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float rr = roulette_weight(sp.depth, maxr, eta_scale, shade_uniform(&sp, DIM_ROULETTE));
   if (rr == 0.0f) return 0;
   for (int c = 0; c < STOKES_ROWS; ++c)
-    rows_join_store(rx[c] * rr, ry[c] * rr, rz[c] * rr, rw[c] * rr, &path_row[COMP(c, 0, path)]);
+    ROWS_JOIN_(rx[c] * rr, ry[c] * rr, rz[c] * rr, rw[c] * rr, (global float*)&path_row[COMP(c, 0, path)]);
   path_eta_scale[path] = eta_scale;
   path_frame[path] = (float4)(s, 0.0f);
   path_continue_from(path, &sp, wi_w, gcos, bs.pdf, flags_after_sample(flags, bs.delta, bs.kept_lane) | PATH_FLAG_POLARISED,
