@@ -79,9 +79,11 @@ inline MuellerMatrix mueller_mul(const MuellerMatrix* a, const MuellerMatrix* b)
   return m;
 }
 
-/* Convention 4: the frame rotated by θ. */
+/* Convention 4: the frame rotated by θ. (cos 2θ and sin 2θ as cospi and sinpi of 2θ/π: PoCL's
+ * sincos reduces its argument in a library call, 37 ns a pair against 2 ns.) */
 inline MuellerMatrix mueller_rotate_frame(float theta) {
-  float c2, s2 = sincos(2.0f * theta, &c2);
+  const float h = theta * 0.636619772f; /* 2θ/π */
+  const float c2 = cospi(h), s2 = sinpi(h);
   MuellerMatrix m = mueller_identity();
   m.r[1] = (float4)(0, c2, s2, 0);
   m.r[2] = (float4)(0, -s2, c2, 0);
