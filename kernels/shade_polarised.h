@@ -57,6 +57,85 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
     for (int k = 0; k < STOKES_NWL; ++k) path_row[COMP(c, k, path)] = row[c][k];
 }
 
+/* A row c of the path for every lane as four floatN, its components (x, y, z, w) across the
+ * lanes, from the N float4 of the pool layout (COMP, path_args.h), and back: the polarised
+ * vertex updates its rows on the lanes as vectors instead of lane by lane. The bodies are
+ * macros for the two address spaces (the pool and a private copy). */
+#if STOKES_NWL == 4
+#define ROWS_SPLIT_(src, x, y, z, w) \
+  do {                                 \
+    const float16 a_ = vload16(0, src); \
+    *(x) = a_.s048c;                   \
+    *(y) = a_.s159d;                   \
+    *(z) = a_.s26ae;                   \
+    *(w) = a_.s37bf;                   \
+  } while (0)
+#define ROWS_JOIN_(x, y, z, w, dst)                                                                          \
+  do {                                                                                                     \
+    const float8 xy_ = __builtin_shufflevector(x, y, 0, 4, 1, 5, 2, 6, 3, 7);                              \
+    const float8 zw_ = __builtin_shufflevector(z, w, 0, 4, 1, 5, 2, 6, 3, 7);                              \
+    vstore16(__builtin_shufflevector(xy_, zw_, 0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15), 0, dst); \
+  } while (0)
+#elif STOKES_NWL == 8
+#define ROWS_SPLIT_(src, x, y, z, w)                                \
+  do {                                                              \
+    const float16 a_ = vload16(0, src), b_ = vload16(1, src);       \
+    *(x) = (float8)(a_.s048c, b_.s048c);                            \
+    *(y) = (float8)(a_.s159d, b_.s159d);                            \
+    *(z) = (float8)(a_.s26ae, b_.s26ae);                            \
+    *(w) = (float8)(a_.s37bf, b_.s37bf);                            \
+  } while (0)
+#define ROWS_JOIN_(x, y, z, w, dst)                                                                                \
+  do {                                                                                                           \
+    const float16 xy_ = __builtin_shufflevector(x, y, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
+    const float16 zw_ = __builtin_shufflevector(z, w, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
+    vstore16(__builtin_shufflevector(xy_, zw_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);  \
+    vstore16(__builtin_shufflevector(xy_, zw_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
+  } while (0)
+#else
+#define ROWS_SPLIT_(src, x, y, z, w)                                             \
+  do {                                                                           \
+    const float16 a_ = vload16(0, src), b_ = vload16(1, src);                    \
+    const float16 c_ = vload16(2, src), d_ = vload16(3, src);                    \
+    *(x) = (float16)(a_.s048c, b_.s048c, c_.s048c, d_.s048c);                    \
+    *(y) = (float16)(a_.s159d, b_.s159d, c_.s159d, d_.s159d);                    \
+    *(z) = (float16)(a_.s26ae, b_.s26ae, c_.s26ae, d_.s26ae);                    \
+    *(w) = (float16)(a_.s37bf, b_.s37bf, c_.s37bf, d_.s37bf);                    \
+  } while (0)
+#define ROWS_JOIN_(x, y, z, w, dst)                                                                                   \
+  do {                                                                                                              \
+    const float16 xy0_ = __builtin_shufflevector(x, y, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
+    const float16 xy1_ = __builtin_shufflevector(x, y, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
+    const float16 zw0_ = __builtin_shufflevector(z, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
+    const float16 zw1_ = __builtin_shufflevector(z, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
+    vstore16(__builtin_shufflevector(xy0_, zw0_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);   \
+    vstore16(__builtin_shufflevector(xy0_, zw0_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
+    vstore16(__builtin_shufflevector(xy1_, zw1_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 2, dst);   \
+    vstore16(__builtin_shufflevector(xy1_, zw1_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 3, dst); \
+  } while (0)
+#endif
+
+/* rows_load's rows as vectors: rx[c] (.x of row c for every lane), ry, rz, rw. */
+STOKES_INLINE void rows_loadN(int path, uint flags, global const float* path_beta, global const float4* path_row,
+                              global const float4* path_frame, float3 wo_w, floatN* rx, floatN* ry, floatN* rz,
+                              floatN* rw, float3* frame) {
+  if (flags & PATH_FLAG_POLARISED) {
+    for (int c = 0; c < STOKES_ROWS; ++c)
+      ROWS_SPLIT_((global const float*)&path_row[COMP(c, 0, path)], &rx[c], &ry[c], &rz[c], &rw[c]);
+    *frame = path_frame[path].xyz;
+  } else {
+    const int identity = !(flags & PATH_FLAG_DEPOLARISED);
+    const floatN b = vloadN(path, path_beta), bi = identity ? b : (floatN)(0.0f);
+    for (int c = 0; c < STOKES_ROWS; ++c) {
+      rx[c] = c == 0 ? b : (floatN)(0.0f);
+      ry[c] = c == 1 ? bi : (floatN)(0.0f);
+      rz[c] = c == 2 ? bi : (floatN)(0.0f);
+      rw[c] = c == 3 ? bi : (floatN)(0.0f);
+    }
+    *frame = identity ? path_frame[path].xyz : frame_any(wo_w);
+  }
+}
+
 #if STOKES_POLARISATION
 /* 1: the path goes on (its next ray is set); 0: it ended here. */
 inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
@@ -68,16 +147,16 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const Vertex v = sp.v;
 
   float pa[STOKES_NWL], pb[STOKES_NWL];
-  float4 row[STOKES_ROWS][STOKES_NWL];
+  floatN rx[STOKES_ROWS], ry[STOKES_ROWS], rz[STOKES_ROWS], rw[STOKES_ROWS];
   float3 frame;
-  rows_load(path, pool, flags, path_beta, path_row, path_frame, wo_w, row, &frame);
+  rows_loadN(path, flags, path_beta, path_row, path_frame, wo_w, rx, ry, rz, rw, &frame);
 
   const int dispersive = material_lanes(family, &m, spectra, sp.lambda, v.entering, pa, pb);
   if (family == MATERIAL_DIFFUSE) texture_reflectance(&m, sp.tri, hit[path], sp.depth, dot(wo_w, v.ng), sp.lambda, pa,
                                                      TEXTURE_ARGS, TEXTURE_LOD_ARGS);
   if (family == MATERIAL_DIFFUSE) vertex_colour(&m, sp.tri, hit[path].y, hit[path].z, sp.lambda, pa, VERTEX_COLOUR_ARGS);
   float alive[STOKES_NWL];
-  for (int k = 0; k < STOKES_NWL; ++k) alive[k] = row[0][k].x;
+  vstoreN(rx[0], 0, alive);
   const int single_lane = single_lane_of(flags, alive);
   if (single_lane == -2) return 0;
   if (family == MATERIAL_CONDUCTOR) /* a base colour texture's metal (material_textures.h) */
@@ -128,6 +207,47 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
         const float3 s = frame_s(to_world(&v, wm[single_lane >= 0 ? single_lane : 0]), wo_w);
         rot_shared = mueller_rotate_frame_between(s, frame, wo_w);
       }
+      if (family == MATERIAL_DIFFUSE || (shared_wm && !(ls.dolp > 0.0f))) {
+        /* unpolarised light and one (micro)normal: column 0 of the Mueller matrix, (F0, F1, 0, 0),
+         * and the rows, for the lanes as vectors */
+        float cm[STOKES_NWL];
+        for (int k = 0; k < STOKES_NWL; ++k)
+          cm[k] = scale[k] == 0.0f
+                      ? 0.0f
+                      : scale[k] * cos_i * (ls.delta ? 1.0f : power_heuristic(ls.pdf, pdf_lane[k])) / ls.pdf * ls.Le.v[k];
+        const floatN common = vloadN(0, cm);
+        const intN dead = vloadN(0, scale) == 0.0f;
+        floatN f0 = (floatN)(1.0f), f1 = (floatN)(0.0f);
+        float c2 = 1.0f, s2 = 0.0f;
+        if (family != MATERIAL_DIFFUSE) {
+          const int k0 = single_lane >= 0 ? single_lane : 0;
+          const float dm = dot(wo, wm[k0]);
+          c2 = rot_shared.r[1].y;
+          s2 = rot_shared.r[1].z;
+          if (transmitted) { /* a constant index: one matrix */
+            const MuellerMatrix M = mueller_fresnel_transmission(dm, pa[k0]);
+            f0 = (floatN)(M.r[0].x);
+            f1 = (floatN)(M.r[1].x);
+          } else {
+            cfloatN rsN, rpN;
+            fresnel_reflection_amplitudesN(dm, vloadN(0, pa), vloadN(0, pb), &rsN, &rpN);
+            const floatN fs = rsN.re * rsN.re + rsN.im * rsN.im, fp = rpN.re * rpN.re + rpN.im * rpN.im;
+            f0 = 0.5f * (fs + fp);
+            f1 = 0.5f * (fs - fp);
+          }
+        }
+        for (int c = 0; c < STOKES_ROWS; ++c) {
+          floatN t;
+          if (family == MATERIAL_DIFFUSE) /* depolarising: only S0 of the light counts */
+            t = rx[c] * common;
+          else /* (row · R(θ)) · column 0 */
+            t = (rx[c] * f0 + (c2 * ry[c] - s2 * rz[c]) * f1) * common;
+          vstoreN(select(t, (floatN)(0.0f), dead), 0, contrib[c]);
+        }
+        any = lanes_any_positive(vloadN(0, contrib[0]));
+      } else {
+      float4 row[STOKES_ROWS][STOKES_NWL]; /* polarised light, or a dispersive refraction: lane by lane */
+      for (int c = 0; c < STOKES_ROWS; ++c) ROWS_JOIN_(rx[c], ry[c], rz[c], rw[c], (float*)&row[c][0]);
       for (int k = 0; k < STOKES_NWL; ++k) {
         for (int c = 0; c < STOKES_ROWS; ++c) contrib[c][k] = 0.0f;
         if (scale[k] == 0.0f) continue;
@@ -173,6 +293,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
         }
         any |= contrib[0][k] > 0.0f;
       }
+      }
       if (any) shadow_send(&ls, v.p, v.ng, gcos, path, STOKES_ROWS, &contrib[0][0], WAVEFRONT_ARGS);
     }
   }
@@ -185,7 +306,7 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   if (family == MATERIAL_DIFFUSE)
     ok = diffuse_sample(pa, u1, u2, &bs);
   else if (family == MATERIAL_CONDUCTOR)
-    ok = conductor_sample(wo, alpha, pa, pb, u1, u2, &bs);
+    ok = conductor_sample_lobe(wo, alpha, pa, pb, u1, u2, 0, &bs);
   else
     ok = dielectric_sample(wo, alpha, pa, single_lane, dispersive, u1, u2, shade_uniform(&sp, DIM_BSDF_LOBE),
                            shade_uniform(&sp, DIM_BSDF_LANE), &bs);
@@ -197,55 +318,68 @@ inline int shade_pol_vertex(const int family, int path, WAVEFRONT_PARAMS) {
   const float dm = dot(wo, bs.wm);
   const float3 s = family == MATERIAL_DIFFUSE ? frame_any(wi_w) : frame_s(wm_w, wo_w);
   const MuellerMatrix rot = mueller_rotate_frame_between(s, frame, wo_w);
-  /* a dielectric of constant index has one Fresnel matrix for every lane */
-  const int one_matrix = family == MATERIAL_DIELECTRIC && !dispersive;
-  MuellerMatrix rot_M; /* then R(θ) · M once, not per lane and row */
-  if (one_matrix) {
+  const float c2 = rot.r[1].y, s2 = rot.r[1].z; /* R(θ) of convention 4 */
+  /* Every Fresnel matrix here has the form of mueller_from_amplitudes, [A B 0 0; B A 0 0;
+   * 0 0 C −D; 0 0 D C]: its four entries per lane, times the lane's scale, as vectors. A
+   * dielectric of constant index has one matrix for every lane; otherwise the reflection
+   * amplitudes of every lane at once (one microfacet, one angle). */
+  const floatN scale = vloadN(0, bs.scale);
+  floatN A, B, C, D;
+  if (family == MATERIAL_DIFFUSE) { /* the depolariser: every row keeps its S0 entry */
+    A = scale;
+    B = C = D = (floatN)(0.0f);
+  } else if (family == MATERIAL_DIELECTRIC && !dispersive) {
     const MuellerMatrix M_all =
         bs.transmitted ? mueller_fresnel_transmission(dm, pa[0]) : mueller_fresnel_reflection(dm, (cfloat)(pa[0], 0.0f));
-    rot_M = mueller_mul(&rot, &M_all);
-  }
-  /* otherwise the reflection amplitudes of every lane at once (one microfacet, one angle) */
-  float rs_re[STOKES_NWL], rs_im[STOKES_NWL], rp_re[STOKES_NWL], rp_im[STOKES_NWL];
-  if (family != MATERIAL_DIFFUSE && !bs.transmitted && !one_matrix) {
+    A = M_all.r[0].x * scale;
+    B = M_all.r[0].y * scale;
+    C = M_all.r[2].z * scale;
+    D = M_all.r[3].z * scale;
+  } else if (!bs.transmitted) {
     cfloatN rsN, rpN;
     fresnel_reflection_amplitudesN(dm, vloadN(0, pa), vloadN(0, pb), &rsN, &rpN);
-    vstoreN(rsN.re, 0, rs_re);
-    vstoreN(rsN.im, 0, rs_im);
-    vstoreN(rpN.re, 0, rp_re);
-    vstoreN(rpN.im, 0, rp_im);
-  }
-  float maxr = 0.0f;
-  for (int k = 0; k < STOKES_NWL; ++k) {
-    if (bs.scale[k] == 0.0f) {
-      for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = (float4)(0.0f);
-      continue;
+    const floatN fs = rsN.re * rsN.re + rsN.im * rsN.im, fp = rpN.re * rpN.re + rpN.im * rpN.im;
+    A = 0.5f * (fs + fp) * scale;
+    B = 0.5f * (fs - fp) * scale;
+    C = (rsN.re * rpN.re + rsN.im * rpN.im) * scale;
+    D = (rsN.re * rpN.im - rsN.im * rpN.re) * scale;
+  } else { /* a dispersive refraction: a matrix per lane */
+    float a[STOKES_NWL], b[STOKES_NWL], cc[STOKES_NWL], d[STOKES_NWL];
+    for (int k = 0; k < STOKES_NWL; ++k) {
+      const MuellerMatrix M = mueller_fresnel_transmission(dm, pa[k]);
+      a[k] = M.r[0].x;
+      b[k] = M.r[0].y;
+      cc[k] = M.r[2].z;
+      d[k] = M.r[3].z;
     }
-    if (family == MATERIAL_DIFFUSE) { /* the depolariser: every row keeps its S0 entry */
-      for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = (float4)(row[c][k].x * bs.scale[k], 0.0f, 0.0f, 0.0f);
+    A = vloadN(0, a) * scale;
+    B = vloadN(0, b) * scale;
+    C = vloadN(0, cc) * scale;
+    D = vloadN(0, d) * scale;
+  }
+  const intN dead = scale == 0.0f;
+  for (int c = 0; c < STOKES_ROWS; ++c) {
+    const floatN x = rx[c], y = ry[c], z = rz[c], w = rw[c];
+    if (family == MATERIAL_DIFFUSE) {
+      rx[c] = select(x * A, (floatN)(0.0f), dead);
+      ry[c] = rz[c] = rw[c] = (floatN)(0.0f);
     } else {
-      if (one_matrix) {
-        for (int c = 0; c < STOKES_ROWS; ++c) row[c][k] = row_times_matrix(row[c][k], &rot_M) * bs.scale[k];
-      } else {
-        const MuellerMatrix M = bs.transmitted ? mueller_fresnel_transmission(dm, pa[k])
-                                               : mueller_from_amplitudes((cfloat)(rs_re[k], rs_im[k]),
-                                                                         (cfloat)(rp_re[k], rp_im[k]), 1.0f);
-        for (int c = 0; c < STOKES_ROWS; ++c) {
-          const float4 rs = row_times_matrix(row[c][k], &rot);
-          row[c][k] = row_times_matrix(rs, &M) * bs.scale[k];
-        }
-      }
+      /* row · R(θ), then · M */
+      const floatN yr = c2 * y - s2 * z, zr = s2 * y + c2 * z;
+      rx[c] = select(A * x + B * yr, (floatN)(0.0f), dead);
+      ry[c] = select(B * x + A * yr, (floatN)(0.0f), dead);
+      rz[c] = select(C * zr + D * w, (floatN)(0.0f), dead);
+      rw[c] = select(C * w - D * zr, (floatN)(0.0f), dead);
     }
-    maxr = fmax(maxr, row[0][k].x);
   }
+  const float maxr = fmax(0.0f, lanes_max(rx[0]));
   if (!(maxr > 0.0f)) return 0;
   const float eta_scale = eta_scale_after(path_eta_scale[path], bs.transmitted,
                                           pa[bs.kept_lane >= 0 ? bs.kept_lane : max(single_lane, 0)]);
   const float rr = roulette_weight(sp.depth, maxr, eta_scale, shade_uniform(&sp, DIM_ROULETTE));
   if (rr == 0.0f) return 0;
   for (int c = 0; c < STOKES_ROWS; ++c)
-    for (int k = 0; k < STOKES_NWL; ++k) row[c][k] *= rr;
-  rows_store(path, pool, path_row, row);
+    ROWS_JOIN_(rx[c] * rr, ry[c] * rr, rz[c] * rr, rw[c] * rr, (global float*)&path_row[COMP(c, 0, path)]);
   path_eta_scale[path] = eta_scale;
   path_frame[path] = (float4)(s, 0.0f);
   path_continue_from(path, &sp, wi_w, gcos, bs.pdf, flags_after_sample(flags, bs.delta, bs.kept_lane) | PATH_FLAG_POLARISED,
