@@ -67,23 +67,27 @@ STOKES_INLINE int generate_path(int g, WAVEFRONT_PARAMS) {
 #endif
   if (camera_filter_count > 0) {
 #if STOKES_POLARISATION
+    /* row c of lane k at rows[c · N + k]; each filter's matrix once per lane for all rows */
+    float4 rows[STOKES_ROWS * STOKES_NWL];
     for (int c = 0; c < STOKES_ROWS; ++c) {
-      float4 row[STOKES_NWL];
       const float4 e = c == 0 ? (float4)(1, 0, 0, 0) : c == 1 ? (float4)(0, 1, 0, 0) : c == 2 ? (float4)(0, 0, 1, 0) : (float4)(0, 0, 0, 1);
-      for (int k = 0; k < STOKES_NWL; ++k) row[k] = e;
-      for (int f = (int)camera_filter_count - 1; f >= 0; --f) {
-        /* the element at angle θ: row · R(−θ) · M · R(θ); the rotations once per filter */
-        const DeviceMaterial fm = camera_filters[f];
-        const MuellerMatrix to = mueller_rotate_frame(fm.filter_angle), back = mueller_rotate_frame(-fm.filter_angle);
-        for (int k = 0; k < STOKES_NWL; ++k) {
-          const MuellerMatrix M = sheet_mueller(&fm, spectra, lambda[k]);
-          const float4 r1 = row_times_matrix(row[k], &back);
+      for (int k = 0; k < STOKES_NWL; ++k) rows[c * STOKES_NWL + k] = e;
+    }
+    for (int f = (int)camera_filter_count - 1; f >= 0; --f) {
+      /* the element at angle θ: row · R(−θ) · M · R(θ); the rotations once per filter */
+      const DeviceMaterial fm = camera_filters[f];
+      const MuellerMatrix to = mueller_rotate_frame(fm.filter_angle), back = mueller_rotate_frame(-fm.filter_angle);
+      for (int k = 0; k < STOKES_NWL; ++k) {
+        const MuellerMatrix M = sheet_mueller(&fm, spectra, lambda[k]);
+        for (int c = 0; c < STOKES_ROWS; ++c) {
+          const float4 r1 = row_times_matrix(rows[c * STOKES_NWL + k], &back);
           const float4 r2 = row_times_matrix(r1, &M);
-          row[k] = row_times_matrix(r2, &to);
+          rows[c * STOKES_NWL + k] = row_times_matrix(r2, &to);
         }
       }
-      for (int k = 0; k < STOKES_NWL; ++k) path_row[COMP(c, k, i)] = row[k];
     }
+    for (int c = 0; c < STOKES_ROWS; ++c)
+      for (int k = 0; k < STOKES_NWL; ++k) path_row[COMP(c, k, i)] = rows[c * STOKES_NWL + k];
     flags |= PATH_FLAG_POLARISED;
 #else
     for (uint f = 0; f < camera_filter_count; ++f) {
