@@ -155,7 +155,7 @@ inline void accumulate_fluorescent_path(int i, WAVEFRONT_PARAMS) {
     lx[k] = path_lambda[LANE(k, i)];
     Lx[k] = path_radiance[COMP(0, k, i)];
   }
-  crosstalk_weights(pool, i, flags, crosstalk, w);
+  crosstalk_weights(pool, i, flags, fluo_weight, w);
   ExcitationCells cells; /* the light side's grid positions, once for all N rows */
   crosstalk_cells(i, flags, lx, fluorescence_table, materials, fluo_material, &cells);
   for (int k = 0; k < STOKES_NWL; ++k) {

@@ -1,16 +1,17 @@
 /* The crosstalk of a fluorescent path, as stored in its pool buffers (shared/path_state.h):
- * in full after a second fluorescent event (PATH_FLAG_CROSSTALK), otherwise as the
- * light-side batch it came from, recomputed here. Used by shade_fluorescent (a second
- * event) and accumulate_fluorescent (the fold). */
+ * in full after a second fluorescent event (PATH_FLAG_CROSSTALK, the crosstalk buffer),
+ * otherwise as the light-side batch it came from (its weights in fluo_weight), recomputed
+ * here. Used by shade_fluorescent (a second event) and accumulate_fluorescent (the fold). */
 #ifndef STOKES_FLUORESCENT_STATE_H
 #define STOKES_FLUORESCENT_STATE_H
 
 #include "path_args.h"
 #include "fluorescence.h"
 
-/* The light-side batch weights k_j of a path whose crosstalk is not stored in full. */
-inline void crosstalk_weights(uint pool, int p, uint flags, global const float* crosstalk, float* k) {
-  for (int j = 0; j < STOKES_NWL; ++j) k[j] = (flags & PATH_FLAG_CROSSTALK) ? 0.0f : crosstalk[CROSSTALK(0, j, p)];
+/* The light-side batch weights k_j of a path whose crosstalk is not stored in full
+ * (fluo_weight; all 0 when it is: then they are not used). */
+inline void crosstalk_weights(uint pool, int p, uint flags, global const float* fluo_weight, float* k) {
+  for (int j = 0; j < STOKES_NWL; ++j) k[j] = (flags & PATH_FLAG_CROSSTALK) ? 0.0f : fluo_weight[LANE(j, p)];
 }
 
 /* The excitation cells of path p's light-side wavelengths lx (fluorescence.h,

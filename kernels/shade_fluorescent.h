@@ -90,7 +90,7 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
   float kold[STOKES_NWL], Crow[STOKES_NWL];
   ExcitationCells cold; /* the current lanes' excitation cells in the crosstalk the path has */
   if (fluorescent && was_fluorescent) {
-    crosstalk_weights(pool, path, flags, crosstalk, kold);
+    crosstalk_weights(pool, path, flags, fluo_weight, kold);
     crosstalk_cells(path, flags, lambda, fluorescence_table, materials, fluo_material, &cold);
   }
   /* Light gathered from here on in the current lanes goes to path_radiance unless the
@@ -194,8 +194,9 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
      * column) makes β' measure how much each light-side lane can still bring to the
      * camera, so Russian roulette and dead lanes work on the light side as on any plain
      * path. After a first event C_ij / β'_j = F(λ'_j → λ_i) k_j with
-     * k_j = 1 / (N p_x(λ'_j) Σ_i |a_i| X_ij): k and the material are stored, C is
-     * recomputed where it is needed (fluorescent_state.h). */
+     * k_j = 1 / (N p_x(λ'_j) Σ_i |a_i| X_ij): k (fluo_weight) and the material are stored,
+     * C is recomputed where it is needed (fluorescent_state.h); the crosstalk buffer is
+     * written only by a second event. */
     const float inv_p = 1.0f / p_fluo;
     float sj[STOKES_NWL];
     if (!was_fluorescent) {
@@ -203,7 +204,7 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
         float x = 0.0f;
         for (int i = 0; i < STOKES_NWL; ++i) x += fabs(a[0][i]) * X[i][j];
         /* (x so small that k would overflow: the lane carries nothing to the camera) */
-        crosstalk[CROSSTALK(0, j, path)] = x > 1e-30f ? 1.0f / (STOKES_NWL * px[j] * x) : 0.0f;
+        fluo_weight[LANE(j, path)] = x > 1e-30f ? 1.0f / (STOKES_NWL * px[j] * x) : 0.0f;
         sj[j] = x * inv_p;
       }
       fluo_material[path] = tri.w;

@@ -17,7 +17,8 @@
 #define PATH_FLAG_DEPOLARISED 64u /* plain after a depolarising event: with 4 Stokes rows,
                                      only row 0 can become non-zero again */
 #define PATH_FLAG_CROSSTALK 128u /* fluorescent: the crosstalk is stored as a full matrix (after a
-                                    second fluorescent event), not as its light-side batch */
+                                    second fluorescent event), not as its light-side batch
+                                    weights (fluo_weight) */
 #define PATH_FLAG_THROUGH_SHEET 32u /* crossed a sheet since its last non-delta vertex: light
                                        found now could not have been found by NEE (shadow
                                        rays stop at sheets), so it gets MIS weight 1 */
@@ -66,14 +67,17 @@
  *   fluo_column    the camera side's response to unpolarised light a_c,i (Stokes column:
  *                  the S0 entries of its rows)
  *   fluo_radiance  camera-side radiance gathered so far R_c,i
- *   crosstalk      C_ij (light-side lane j to camera lane i)
- *   fluo_material  the material of the fluorescent event
+ *   fluo_weight    after one fluorescent event: the light-side batch weights k_j of C
+ *   crosstalk      after a second one (PATH_FLAG_CROSSTALK): C_ij in full (light-side
+ *                  lane j to camera lane i); not touched before
+ *   fluo_material  the material of the (first) fluorescent event
  * The camera's radiance of the path is R_c,i + a_c,i Σ_j C_ij L_j, L = radiance (S0 of the
  * light side: re-emitted light is unpolarised); accumulate forms it once per path. After
  * one fluorescent event C_ij = F(λ'_j → λ_i) k_j is not stored but recomputed there from
- * the light-side wavelengths, the material and k_j (kept in crosstalk's first row): N
- * floats of traffic instead of N². After a second event the composed C is stored in full
- * (PATH_FLAG_CROSSTALK).
+ * the light-side wavelengths, the material and k_j (fluo_weight, N floats a path laid out
+ * like path_beta, so the fold reads one short line of its own instead of the head of the
+ * N² crosstalk block). After a second event the composed C is stored in full in crosstalk
+ * (PATH_FLAG_CROSSTALK) and fluo_weight is no longer read.
  *
  * Shadow rays (one per path per bounce at most, P entries):
  *   shadow_o       origin xyz, w = tmin;   shadow_d  direction xyz, w = tmax
@@ -110,6 +114,7 @@
   X(fluo_lambda, float, PER_LANE, FLUORESCENT)          \
   X(fluo_column, float, PER_COMPONENT, FLUORESCENT)     \
   X(fluo_radiance, float, PER_COMPONENT, FLUORESCENT)   \
+  X(fluo_weight, float, PER_LANE, FLUORESCENT)          \
   X(crosstalk, float, PER_CROSSTALK, FLUORESCENT)       \
   X(fluo_material, uint, PER_PATH, FLUORESCENT)         \
   X(shadow_o, float4, PER_PATH, ALWAYS)                 \
