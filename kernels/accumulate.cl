@@ -151,19 +151,25 @@ inline void accumulate_fluorescent_path(int i, WAVEFRONT_PARAMS) {
   const uint flags = path_flags[i];
   float lambda[STOKES_NWL], lx[STOKES_NWL], Lx[STOKES_NWL], w[STOKES_NWL], row[STOKES_NWL], light_side[STOKES_NWL],
       L[STOKES_NWL];
+  int lit = 0; /* some light-side lane gathered light (else every Σ_j C_ij L_j is 0: C is not formed) */
   for (int k = 0; k < STOKES_NWL; ++k) {
     lx[k] = path_lambda[LANE(k, i)];
     Lx[k] = path_radiance[COMP(0, k, i)];
+    lit |= Lx[k] != 0.0f;
   }
-  crosstalk_weights(pool, i, flags, fluo_weight, w);
   ExcitationCells cells; /* the light side's grid positions, once for all N rows */
-  crosstalk_cells(i, flags, lx, fluorescence_table, materials, fluo_material, &cells);
+  if (lit) {
+    crosstalk_weights(pool, i, flags, fluo_weight, w);
+    crosstalk_cells(i, flags, lx, fluorescence_table, materials, fluo_material, &cells);
+  }
   for (int k = 0; k < STOKES_NWL; ++k) {
     lambda[k] = fluo_lambda[LANE(k, i)];
-    crosstalk_load_row(pool, i, flags, k, lx, &cells, w, fluorescence_table, materials, fluo_lambda, crosstalk,
-                       fluo_material, row);
     float s = 0.0f;
-    for (int j = 0; j < STOKES_NWL; ++j) s += Lx[j] != 0.0f ? row[j] * Lx[j] : 0.0f; /* (no inf · 0) */
+    if (lit) {
+      crosstalk_load_row(pool, i, flags, k, lx, &cells, w, fluorescence_table, materials, fluo_lambda, crosstalk,
+                         fluo_material, row);
+      for (int j = 0; j < STOKES_NWL; ++j) s += Lx[j] != 0.0f ? row[j] * Lx[j] : 0.0f; /* (no inf · 0) */
+    }
     light_side[k] = s;
   }
   FilmLanes fl;
