@@ -39,6 +39,7 @@
 #include "shared/scene_layout.h"
 
 #include "config.h"
+#include "lanes.h"
 
 /* The material's block in the fluorescence table (shared/scene_layout.h, DeviceMaterial):
  *   [0] ex_lo  [1] em_lo  [2] step (nm)  [3] M
@@ -115,6 +116,24 @@ inline void excitation_locate(global const float* table, global const DeviceMate
   }
 }
 
+/* D's bilinear blend at every lane of a batch: row Do of the matrix (an emission cell),
+ * lane j's excitation cell x[j] at fraction t[j], then the next emission row at fraction
+ * to, mix(mix(D_o,x, D_o,x+1, t), mix(D_o+1,x, D_o+1,x+1, t), to). Every lane reads its
+ * cell (cell 0 for a lane off the grid: in the table either way) and the callers select
+ * the lanes that count, so the arithmetic runs as vectors. */
+inline floatN cell_blendN(global const float* Do, int nx, const int* x, const float* t, float to) {
+  float d00[STOKES_NWL], d01[STOKES_NWL], d10[STOKES_NWL], d11[STOKES_NWL];
+  for (int j = 0; j < STOKES_NWL; ++j) {
+    global const float* r = Do + x[j];
+    d00[j] = r[0];
+    d01[j] = r[1];
+    d10[j] = r[nx];
+    d11[j] = r[nx + 1];
+  }
+  const floatN tx = vloadN(0, t);
+  return mix(mix(vloadN(0, d00), vloadN(0, d01), tx), mix(vloadN(0, d10), vloadN(0, d11), tx), (floatN)(to));
+}
+
 /* out_j = F(lx_j → lambda) · w_j for one camera wavelength and a light-side batch whose
  * excitation cells are `cells` (excitation_locate of lx; the lanes whose λ'_j lies outside
  * the excitation grid give 0). */
@@ -130,16 +149,9 @@ inline void crosstalk_row(global const float* table, global const DeviceMaterial
     return;
   }
   const float inv_step = 1.0f / block[2];
-  global const float* Do = D + (size_t)o * nx;
-  for (int j = 0; j < STOKES_NWL; ++j) {
-    float v = 0.0f;
-    if (lambda > lx[j] && cells->in[j]) {
-      const float tx = cells->t[j];
-      global const float* r = Do + cells->x[j];
-      v = mix(mix(r[0], r[1], tx), mix(r[nx], r[nx + 1], tx), to) * inv_step * w[j];
-    }
-    out[j] = v;
-  }
+  const floatN v = cell_blendN(D + (size_t)o * nx, nx, cells->x, cells->t, to) * inv_step * vloadN(0, w);
+  const intN on = ((floatN)(lambda) > vloadN(0, lx)) & (vloadN(0, cells->in) != 0);
+  vstoreN(select((floatN)(0.0f), v, on), 0, out);
 }
 
 /* X_ij of the header comment, row i (camera lane) by column j (light-side lane). The grid
@@ -155,7 +167,10 @@ inline void crosstalk_matrix(global const float* table, global const DeviceMater
   for (int j = 0; j < STOKES_NWL; ++j) {
     const int in = grid_locate(lx[j], block[0], block[2], nx, &xi[j], &xt[j]);
     w[j] = in ? inv_step / (STOKES_NWL * px[j]) : 0.0f;
-    if (!in) xi[j] = 0;
+    if (!in) { /* cell 0, fraction 0: read below (weight 0) like any lane */
+      xi[j] = 0;
+      xt[j] = 0.0f;
+    }
   }
   for (int i = 0; i < STOKES_NWL; ++i) {
     const int in = grid_locate(lambda[i], block[1], block[2], no, &oi[i], &ot[i]);
@@ -166,17 +181,8 @@ inline void crosstalk_matrix(global const float* table, global const DeviceMater
       for (int j = 0; j < STOKES_NWL; ++j) X[i][j] = 0.0f;
       continue;
     }
-    global const float* Do = D + (size_t)oi[i] * nx;
-    const float li = lambda[i], ti = ot[i];
-    for (int j = 0; j < STOKES_NWL; ++j) {
-      float v = 0.0f;
-      if (li > lx[j]) {
-        global const float* r = Do + xi[j];
-        const float a = mix(r[0], r[1], xt[j]), b = mix(r[nx], r[nx + 1], xt[j]);
-        v = mix(a, b, ti) * w[j];
-      }
-      X[i][j] = v;
-    }
+    const floatN v = cell_blendN(D + (size_t)oi[i] * nx, nx, xi, xt, ot[i]) * vloadN(0, w);
+    vstoreN(select((floatN)(0.0f), v, (floatN)(lambda[i]) > vloadN(0, lx)), 0, X[i]);
   }
 }
 
