@@ -38,6 +38,17 @@
 
 #define LOBE_MIN 0.1f /* each lobe that can contribute is chosen at least this often */
 
+/* The vertex's light-side batch lx (densities px) and its crosstalk X to the current lanes,
+ * drawn once (*drawn), from the vertex's own sample dimension. */
+inline void light_side_batch(global const float* table, global const DeviceMaterial* m, SampleStream stream,
+                             uint depth, const float* lambda, float* lx, float* px,
+                             float X[STOKES_NWL][STOKES_NWL], int* drawn) {
+  if (*drawn) return;
+  excitation_sample_batch(table, m, sample_uniform(stream, DIM_VERTEX(depth, DIM_FLUO_BATCH)), lx, px);
+  crosstalk_matrix(table, m, lambda, lx, px, X);
+  *drawn = 1;
+}
+
 /* 1: the path goes on (its next ray is set); 0: it ended here. */
 inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: one family */, int path,
                                     WAVEFRONT_PARAMS) {
@@ -76,10 +87,10 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
                   TEXTURE_LOD_ARGS);
   const SampleStream stream = sp.stream;
 
-  /* the light-side batch and the crosstalk to the current lanes */
+  /* the light-side batch and the crosstalk X to the current lanes: drawn where first needed
+   * (the light sample, the fluorescent continuation), not at a vertex that needs neither */
   float lx[STOKES_NWL], px[STOKES_NWL], X[STOKES_NWL][STOKES_NWL];
-  excitation_sample_batch(fluorescence_table, m, sample_uniform(stream, DIM_VERTEX(depth, DIM_FLUO_BATCH)), lx, px);
-  crosstalk_matrix(fluorescence_table, m, lambda, lx, px, X);
+  int batch = 0;
 
   /* the choice of lobe, made first: it decides where this vertex's light sample goes
    * (ew and fw summed above, in the loop that evaluates r at the same wavelengths) */
@@ -129,6 +140,7 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
       if (wi.z > 0.0f && gcos > 0.0f) {
         const float w = ls.delta ? 1.0f : power_heuristic(ls.pdf, cosine_hemisphere_pdf(wi.z));
         const float common = wi.z * w / (STOKES_PI * ls.pdf);
+        light_side_batch(fluorescence_table, m, stream, depth, lambda, lx, px, X, &batch);
         float Lx[STOKES_NWL];
         for (int j = 0; j < STOKES_NWL; ++j) Lx[j] = light_sample_at(&ls, spectra, lx[j]);
         float t[STOKES_NWL]; /* light per unit of the column, lane k */
@@ -199,6 +211,7 @@ inline int shade_fluorescent_vertex(const int family /* MATERIAL_FLUORESCENT: on
      * written only by a second event. */
     const float inv_p = 1.0f / p_fluo;
     float sj[STOKES_NWL];
+    light_side_batch(fluorescence_table, m, stream, depth, lambda, lx, px, X, &batch);
     if (!was_fluorescent) {
       for (int j = 0; j < STOKES_NWL; ++j) {
         float x = 0.0f;
