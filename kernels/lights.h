@@ -43,24 +43,17 @@ inline int light_choose(global const DeviceLight* lights, uint count, float u) {
   return lo;
 }
 
-inline float3 light_triangle_normal(global const float4* positions, uint4 tri, float3* p0, float3* p1,
-                                    float3* p2) {
-  *p0 = positions[tri.x].xyz;
-  *p1 = positions[tri.y].xyz;
-  *p2 = positions[tri.z].xyz;
-  return normalize(cross(*p1 - *p0, *p2 - *p0));
-}
+/* An emissive triangle's unit normal (DeviceLight l, any address space), computed once on
+ * the host (DeviceLight.dir). */
+#define LIGHT_TRIANGLE_NORMAL(l) ((float3)((l).dir[0], (l).dir[1], (l).dir[2]))
 
 /* Solid-angle pdf of reaching emissive triangle `prim` at distance `dist` along `wi`
  * (unit) from the shading point, as light sampling would have produced it. */
-inline float light_pdf_triangle(global const DeviceLight* lights, global const int* prim_light,
-                                global const float4* positions, global const uint4* triangles,
-                                int prim, float3 wi, float dist) {
+inline float light_pdf_triangle(global const DeviceLight* lights, global const int* prim_light, int prim,
+                                float3 wi, float dist) {
   const int li = prim_light[prim];
   if (li < 0) return 0.0f;
-  float3 p0, p1, p2;
-  const float3 n = light_triangle_normal(positions, triangles[prim], &p0, &p1, &p2);
-  const float cos_l = fabs(dot(n, wi));
+  const float cos_l = fabs(dot(LIGHT_TRIANGLE_NORMAL(lights[li]), wi));
   if (cos_l <= 0.0f) return 0.0f;
   return lights[li].pmf * dist * dist / (cos_l * lights[li].area);
 }
@@ -84,9 +77,9 @@ inline int light_sample(global const DeviceLight* lights, uint count, global con
   ls->etex = 0;
   switch (L.type) {
     case LIGHT_TRIANGLE: {
-      float3 p0, p1, p2;
-      const float3 n = light_triangle_normal(positions, triangles[L.prim], &p0, &p1, &p2);
-      const float3 q = sample_triangle(p0, p1, p2, u1, u2);
+      const uint4 tri = triangles[L.prim];
+      const float3 n = LIGHT_TRIANGLE_NORMAL(L);
+      const float3 q = sample_triangle(positions[tri.x].xyz, positions[tri.y].xyz, positions[tri.z].xyz, u1, u2);
       const float3 to = q - p;
       const float d2 = dot(to, to);
       ls->point = q;

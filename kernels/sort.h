@@ -114,7 +114,7 @@ STOKES_INLINE int sort_queue(int path, float4 h, WAVEFRONT_PARAMS) {
     if (dot(ng, d) < 0.0f || (m.flags & MATERIAL_FLAG_TWO_SIDED)) {
       float w = 1.0f;
       if (!unweighted) {
-        const float lp = light_pdf_triangle(lights, prim_light, positions, triangles, prim, d, h.x);
+        const float lp = light_pdf_triangle(lights, prim_light, prim, d, h.x);
         w = power_heuristic(path_prev_pdf[path], lp);
       }
       floatN we = (floatN)(w);

@@ -202,6 +202,8 @@ SceneTables build_scene_tables(const Scene& scene) {
     l.prim = (int)i;
     l.flags = m.two_sided ? MATERIAL_FLAG_TWO_SIDED : 0u;
     l.area = (float)area;
+    const glm::dvec3 n = glm::normalize(glm::cross(glm::dvec3(p1 - p0), glm::dvec3(p2 - p0)));
+    for (int k = 0; k < 3; ++k) l.dir[k] = (float)n[k];
     l.texture = t.materials[tri.material].emission_texture;
     t.prim_light[i] = (int)t.lights.size();
     t.lights.push_back(l);

@@ -117,7 +117,8 @@ typedef struct {
   unsigned int flags; /* MATERIAL_FLAG_TWO_SIDED for triangles */
   float pos[3];       /* point/spot position */
   float area;         /* LIGHT_TRIANGLE: area */
-  float dir[3];       /* spot/directional: direction the light travels (unit) */
+  float dir[3];       /* spot/directional: direction the light travels (unit); LIGHT_TRIANGLE: the
+                         triangle's unit normal, (p1 − p0) × (p2 − p0) normalised */
   float cos_inner;    /* spot: cosines of the cone half-angles */
   float cos_outer;
   float pmf;          /* probability of choosing it (∝ power) */
