@@ -226,11 +226,11 @@ inline void accumulate_path(int i, int from_slots, WAVEFRONT_PARAMS) {
 /* A hint that the caches fetch what run q's work-item reads and writes (its slots'
  * wavelengths and radiance, its pixel's bands, weights and XYZ), issued one work-item ahead:
  * the film and the pool are far larger than the caches and each pixel's part is touched once
- * per run, so without it accumulate waits on those misses. Under PoCL only (its kernel header
- * defines _CL_OVERLOADABLE; OpenCL's prefetch() is a no-op there): elsewhere nothing, Oclgrind
- * 21.10 cannot run llvm.prefetch. Changes no value. */
+ * per run, so without it accumulate waits on those misses. With STOKES_PREFETCH only (the
+ * host sets it for PoCL's CPU devices, where OpenCL's prefetch() is a no-op): elsewhere
+ * nothing (Oclgrind 21.10, say, cannot run llvm.prefetch). Changes no value. */
 inline void film_prefetch_run(int q, int per_pixel, WAVEFRONT_PARAMS) {
-#ifdef _CL_OVERLOADABLE
+#if STOKES_PREFETCH
   const size_t slot = (size_t)q * per_pixel;
   const uint pixel = path_pixel[slot];
   for (int o = 0; o < per_pixel * STOKES_NWL; o += 16) __builtin_prefetch(path_lambda + slot * STOKES_NWL + o, 0, 3);

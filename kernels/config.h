@@ -49,6 +49,9 @@
 #ifndef BVH_STACK_SIZE
 #error "kernel option BVH_STACK_SIZE is not defined (traversal stack entries)"
 #endif
+#ifndef STOKES_PREFETCH
+#error "kernel option STOKES_PREFETCH is not defined (0 or 1)"
+#endif
 
 #if STOKES_NWL != 4 && STOKES_NWL != 8 && STOKES_NWL != 16
 #error "kernel option STOKES_NWL must be 4, 8 or 16"

@@ -738,7 +738,12 @@ LightScene light_scene() {
     L.spectrum = kRowConst;
     L.prim = prim;
     L.flags = flags;
-    L.area = (float)(0.5 * norm(cross(sub(tris[prim][1], tris[prim][0]), sub(tris[prim][2], tris[prim][0]))));
+    const V3 n = cross(sub(tris[prim][1], tris[prim][0]), sub(tris[prim][2], tris[prim][0]));
+    L.area = (float)(0.5 * norm(n));
+    const V3 unit = scale(n, 1.0 / norm(n));  // the unit normal, as scene_tables.cpp stores it
+    L.dir[0] = (float)unit.x;
+    L.dir[1] = (float)unit.y;
+    L.dir[2] = (float)unit.z;
     return L;
   };
   auto point_light = [&](V3 pos) {

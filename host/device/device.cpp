@@ -38,10 +38,6 @@ std::string type_name(cl_device_type t) {
 
 namespace fs = std::filesystem;
 
-bool is_pocl(const std::string& platform_name) {
-  const std::string p = lower(platform_name);
-  return p.find("portable computing language") != std::string::npos || p.find("pocl") != std::string::npos;
-}
 
 // The directory PoCL keeps its kernel cache in, by its own rule (lib/CL/pocl_cache.c):
 // $POCL_CACHE_DIR, else $XDG_CACHE_HOME/pocl/kcache, else $HOME/.cache/pocl/kcache.
@@ -89,6 +85,11 @@ std::string device_list_text(const std::vector<DeviceInfo>& devices) {
 }
 
 }  // namespace
+
+bool is_pocl(const std::string& platform_name) {
+  const std::string p = lower(platform_name);
+  return p.find("portable computing language") != std::string::npos || p.find("pocl") != std::string::npos;
+}
 
 std::string cl_error_name(cl_int code) {
   switch (code) {

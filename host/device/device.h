@@ -25,6 +25,9 @@ struct DeviceInfo {
   std::string driver_version;
 };
 
+// The platform is PoCL (Portable Computing Language).
+bool is_pocl(const std::string& platform_name);
+
 // Every device of every platform, in platform order. Throws DeviceError when there is no
 // platform or no device (naming PoCL's kernel cache directory when PoCL reports no device
 // because that directory is not writable). Points PoCL's kernel cache at the per-user

@@ -56,6 +56,7 @@ ProgramOptions KernelConfig::program_options() const {
   // not fold builtins of constants)
   d["STOKES_WL_TA"] = float_literal(std::tanh(STOKES_WL_B_PER_NM * (lo - STOKES_WL_C_NM)));
   d["STOKES_WL_TB"] = float_literal(std::tanh(STOKES_WL_B_PER_NM * (hi - STOKES_WL_C_NM)));
+  d["STOKES_PREFETCH"] = prefetch ? "1" : "0";
   d["BVH_STACK_SIZE"] = std::to_string(bvh_stack_size > 0 ? bvh_stack_size : BVH_MIN_STACK_SIZE);
   for (const std::string& n : kernel_option_names())
     if (!d.count(n)) throw std::logic_error("KernelConfig sets no value for kernel option " + n);

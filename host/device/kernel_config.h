@@ -18,6 +18,7 @@ struct KernelConfig {
   bool state_stats = false;        // STOKES_STATE_STATS
   double lambda_min = 0.0, lambda_max = 0.0;  // the sensor's range, nm (0: the default)
   int bvh_stack_size = 0;          // BVH_STACK_SIZE (0: the minimum of shared/bvh_layout.h)
+  bool prefetch = false;           // STOKES_PREFETCH: cache prefetch hints (PoCL CPU devices only)
 
   // Throws UsageError naming the option when a value is out of range.
   void validate() const;

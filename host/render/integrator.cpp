@@ -69,7 +69,7 @@ size_t pool_size_for(const RenderSettings& s, const ComputeDevice& device, const
 
 }  // namespace
 
-KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scene) {
+KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scene, const DeviceInfo& device) {
   KernelConfig c;
   c.wavelengths = s.wavelengths;
   c.rows = s.stokes ? 4 : 1;
@@ -78,6 +78,9 @@ KernelConfig kernel_config_for(const RenderSettings& s, const SceneBuffers& scen
   c.depolarised_return = s.depolarised_return;
   c.state_stats = s.state_stats;
   c.bvh_stack_size = scene.stack_size;
+  // __builtin_prefetch is a compiler extension: only where it is known to be one (PoCL's
+  // CPU devices; Oclgrind, say, cannot run it)
+  c.prefetch = is_pocl(device.platform_name) && device.type == "CPU";
   c.validate();
   return c;
 }
@@ -88,7 +91,7 @@ PathTracer::PathTracer(ComputeDevice& device, const SceneBuffers& scene, const C
       settings_(settings),
       fused_(settings.fusion == StageFusion::kFused ||
              (settings.fusion == StageFusion::kAuto && device.info().type == "CPU")),
-      config_(kernel_config_for(settings, scene)),
+      config_(kernel_config_for(settings, scene, device.info())),
       pool_(device, pool_size_for(settings, device, config_), config_.wavelengths, config_.polarisation, config_.rows,
             config_.fluorescence),
       film_(film),

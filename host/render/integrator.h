@@ -94,7 +94,7 @@ struct RenderCounters {
 constexpr uint32_t kSamplesPerRun = 8;
 
 // The kernel configuration a scene and settings need (which path states run).
-KernelConfig kernel_config_for(const RenderSettings& settings, const SceneBuffers& scene);
+KernelConfig kernel_config_for(const RenderSettings& settings, const SceneBuffers& scene, const DeviceInfo& device);
 
 class PathTracer {
  public:

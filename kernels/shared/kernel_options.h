@@ -16,7 +16,8 @@
   X(STOKES_LAMBDA_MAX, "the sensor's wavelength range, nm (float literal)")                 \
   X(STOKES_WL_TA, "tanh(B (LAMBDA_MIN - C)) of kernels/wavelength.h (float literal)")        \
   X(STOKES_WL_TB, "tanh(B (LAMBDA_MAX - C)) of kernels/wavelength.h (float literal)")        \
-  X(BVH_STACK_SIZE, "traversal stack entries per ray (the scene's BVH needs at most this)")
+  X(BVH_STACK_SIZE, "traversal stack entries per ray (the scene's BVH needs at most this)")  \
+  X(STOKES_PREFETCH, "1: cache prefetch hints (__builtin_prefetch: PoCL's CPU devices)")
 
 /* The sensor's default range and the constants of the wavelength density
  * p(λ) ∝ sech²(B (λ − C)) (kernels/wavelength.h); the host computes T(a), T(b) from these. */

@@ -218,7 +218,7 @@ kernel void light_area_density(global const DeviceLight* lights, global const in
   const float d = length(to);
   const float3 w = to / d;
   const float3 n = normalize(cross(p1 - p0, p2 - p0));
-  out[id] = light_pdf_triangle(lights, prim_light, positions, triangles, prim, w, d) * fabs(dot(n, w)) / (d * d);
+  out[id] = light_pdf_triangle(lights, prim_light, prim, w, d) * fabs(dot(n, w)) / (d * d);
 }
 
 /* light_choose at given u. */
@@ -268,7 +268,7 @@ kernel void light_samples(global const DeviceLight* lights, uint count, global c
   }
   const DeviceLight L = lights[chosen];
   float back = 0.0f;
-  if (L.type == LIGHT_TRIANGLE) back = light_pdf_triangle(lights, prim_light, positions, triangles, L.prim, ls.wi, ls.dist);
+  if (L.type == LIGHT_TRIANGLE) back = light_pdf_triangle(lights, prim_light, L.prim, ls.wi, ls.dist);
   else if (L.type == LIGHT_ENVIRONMENT) back = L.pmf * uniform_sphere_pdf();
   o[11] = back;
   float bsdf_pdf;
