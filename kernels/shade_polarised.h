@@ -61,6 +61,17 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
  * lanes, from the N float4 of the pool layout (COMP, path_args.h), and back: the polarised
  * vertex updates its rows on the lanes as vectors instead of lane by lane. The bodies are
  * macros for the two address spaces (the pool and a private copy). */
+/* Two vectors' lanes interleaved by a constant mask: clang's builtin where the compiler has
+ * it (PoCL turns OpenCL's shuffle2 into slower code: 3-6 % of the glass block's path kernel),
+ * else shuffle2. */
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_shufflevector)
+#define ROWS_SHUFFLE2_(a, b, mask_type, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
+#endif
+#endif
+#ifndef ROWS_SHUFFLE2_
+#define ROWS_SHUFFLE2_(a, b, mask_type, ...) shuffle2(a, b, (mask_type)(__VA_ARGS__))
+#endif
 #if STOKES_NWL == 4
 #define ROWS_SPLIT_(src, x, y, z, w) \
   do {                                 \
@@ -72,9 +83,9 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
   } while (0)
 #define ROWS_JOIN_(x, y, z, w, dst)                                                                          \
   do {                                                                                                     \
-    const float8 xy_ = __builtin_shufflevector(x, y, 0, 4, 1, 5, 2, 6, 3, 7);                              \
-    const float8 zw_ = __builtin_shufflevector(z, w, 0, 4, 1, 5, 2, 6, 3, 7);                              \
-    vstore16(__builtin_shufflevector(xy_, zw_, 0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15), 0, dst); \
+    const float8 xy_ = ROWS_SHUFFLE2_(x, y, uint8, 0, 4, 1, 5, 2, 6, 3, 7);                              \
+    const float8 zw_ = ROWS_SHUFFLE2_(z, w, uint8, 0, 4, 1, 5, 2, 6, 3, 7);                              \
+    vstore16(ROWS_SHUFFLE2_(xy_, zw_, uint16, 0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15), 0, dst); \
   } while (0)
 #elif STOKES_NWL == 8
 #define ROWS_SPLIT_(src, x, y, z, w)                                \
@@ -87,10 +98,10 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
   } while (0)
 #define ROWS_JOIN_(x, y, z, w, dst)                                                                                \
   do {                                                                                                           \
-    const float16 xy_ = __builtin_shufflevector(x, y, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
-    const float16 zw_ = __builtin_shufflevector(z, w, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
-    vstore16(__builtin_shufflevector(xy_, zw_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);  \
-    vstore16(__builtin_shufflevector(xy_, zw_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
+    const float16 xy_ = ROWS_SHUFFLE2_(x, y, uint16, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
+    const float16 zw_ = ROWS_SHUFFLE2_(z, w, uint16, 0, 8, 1, 9, 2, 10, 3, 11, 4, 12, 5, 13, 6, 14, 7, 15);      \
+    vstore16(ROWS_SHUFFLE2_(xy_, zw_, uint16, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);  \
+    vstore16(ROWS_SHUFFLE2_(xy_, zw_, uint16, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
   } while (0)
 #else
 #define ROWS_SPLIT_(src, x, y, z, w)                                             \
@@ -104,14 +115,14 @@ STOKES_INLINE void rows_store(int path, uint pool, global float4* path_row, floa
   } while (0)
 #define ROWS_JOIN_(x, y, z, w, dst)                                                                                   \
   do {                                                                                                              \
-    const float16 xy0_ = __builtin_shufflevector(x, y, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
-    const float16 xy1_ = __builtin_shufflevector(x, y, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
-    const float16 zw0_ = __builtin_shufflevector(z, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
-    const float16 zw1_ = __builtin_shufflevector(z, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
-    vstore16(__builtin_shufflevector(xy0_, zw0_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);   \
-    vstore16(__builtin_shufflevector(xy0_, zw0_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
-    vstore16(__builtin_shufflevector(xy1_, zw1_, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 2, dst);   \
-    vstore16(__builtin_shufflevector(xy1_, zw1_, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 3, dst); \
+    const float16 xy0_ = ROWS_SHUFFLE2_(x, y, uint16, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
+    const float16 xy1_ = ROWS_SHUFFLE2_(x, y, uint16, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
+    const float16 zw0_ = ROWS_SHUFFLE2_(z, w, uint16, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);      \
+    const float16 zw1_ = ROWS_SHUFFLE2_(z, w, uint16, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31); \
+    vstore16(ROWS_SHUFFLE2_(xy0_, zw0_, uint16, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 0, dst);   \
+    vstore16(ROWS_SHUFFLE2_(xy0_, zw0_, uint16, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 1, dst); \
+    vstore16(ROWS_SHUFFLE2_(xy1_, zw1_, uint16, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23), 2, dst);   \
+    vstore16(ROWS_SHUFFLE2_(xy1_, zw1_, uint16, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31), 3, dst); \
   } while (0)
 #endif
 
