@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <string>
@@ -26,6 +27,7 @@
 #include "render/path_pool.h"
 #include "render/scene_buffers.h"
 #include "render/traversal_stages.h"
+#include "render/wavefront_args.h"
 #include "scene/gltf_loader.h"
 #include "support/run_command.h"
 #include "support/scene_builder.h"
@@ -451,4 +453,26 @@ TEST(HostileDevice, BuffersBeyondTheDevicesMemoryAreRefusedByName) {
 }
 
 }  // namespace
+// A kernel whose parameter list is not the one this binary binds (kernels of another
+// version, through STOKES_ROOT or an old install): a clear error naming the kernel and the
+// two counts, before any argument is set.
+TEST(HostileRender, KernelsOfAnotherVersionAreNamedAsSuch) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "stokes_mismatched_kernels";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "trace.cl";
+  { std::ofstream(file) << "kernel void trace_paths(global int* only) { only[0] = 0; }\n"; }
+  const BuiltProgram program = build_program(test_device(), file);
+  cl::Kernel k = make_kernel(program, "trace_paths");
+  try {
+    bind_wavefront_args(k, "trace_paths", WavefrontBindings{});
+    FAIL() << "a kernel with one parameter was bound";
+  } catch (const DeviceError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("trace_paths"), std::string::npos) << m;
+    EXPECT_NE(m.find("takes 1 argument"), std::string::npos) << m;
+    EXPECT_NE(m.find("do not match this binary"), std::string::npos) << m;
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace stokes

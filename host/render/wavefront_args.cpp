@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/error.h"
+#include "common/paths.h"
 #include "kernels/shared/wavefront_params.h"
 #include "render/device_film.h"
 
@@ -31,8 +32,42 @@ RunConstants RunConstants::make(const Camera& camera, int width, int height, uin
 }
 
 
+namespace {
+
+// The arguments bind_wavefront_args sets: the pool size, then every field of the four lists.
+constexpr cl_uint wavefront_arg_count() {
+  cl_uint n = 1;
+#define STOKES_COUNT_4_(name, type, extent, state) ++n;
+#define STOKES_COUNT_2_(name, decl) ++n;
+  STOKES_POOL_FIELDS(STOKES_COUNT_4_)
+  STOKES_SCENE_FIELDS(STOKES_COUNT_2_)
+  STOKES_RUN_FIELDS(STOKES_COUNT_2_)
+  STOKES_FILM_FIELDS(STOKES_COUNT_2_)
+#undef STOKES_COUNT_2_
+#undef STOKES_COUNT_4_
+  return n;
+}
+
+}  // namespace
+
 void bind_wavefront_args(cl::Kernel& k, const std::string& kernel_name,
                          const WavefrontBindings& b) {
+  // Kernels read at run time from another version of stokes (an old install, or STOKES_ROOT
+  // pointing at other sources) have another parameter list: say so, rather than naming
+  // whichever argument the device happens to refuse first.
+  cl_uint takes = 0;
+  try {
+    takes = k.getInfo<CL_KERNEL_NUM_ARGS>();
+  } catch (const cl::Error& e) {
+    throw DeviceError("cannot query the arguments of kernel " + kernel_name + ": " + cl_error_name(e.err()));
+  }
+  if (takes != wavefront_arg_count())
+    throw DeviceError("kernel " + kernel_name + " takes " + std::to_string(takes) +
+                      (takes == 1 ? " argument" : " arguments") + " where this binary passes " +
+                      std::to_string(wavefront_arg_count()) +
+                      ": the kernels it read (" + kernel_dir().string() +
+                      ") do not match this binary (another version of stokes, through STOKES_ROOT or an "
+                      "old installation?)");
   cl_uint index = 0;
   const char* arg = "pool";
   auto set = [&](const char* name, const auto& value) {
