@@ -8,9 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <tuple>
 #include <unistd.h>
@@ -21,6 +19,7 @@
 #include "render/texture_tables.h"
 #include "scene/gltf_loader.h"
 #include "scene/tangent_space.h"
+#include "support/gltf_writer.h"
 #include "support/scene_builder.h"
 #include "support/texture_files.h"
 
@@ -320,41 +319,29 @@ glm::dvec3 tilt_normal(const glm::dvec3& T, const glm::dvec3& B, const glm::dvec
 fs::path write_scene(const fs::path& dir, const std::vector<Mesh>& meshes, const json& mesh_node = json::object()) {
   fs::create_directories(dir);
   write_png(dir / "tilt.png", 1, 1, 3, kTilt);
-  std::vector<unsigned char> bin;
-  json accessors = json::array(), views = json::array(), gmeshes = json::array(), nodes = json::array(), roots = json::array();
-  auto add = [&](const void* p, size_t n, size_t count, const char* type, int component) {
-    const size_t at = bin.size();
-    bin.resize(at + n);
-    std::memcpy(bin.data() + at, p, n);
-    while (bin.size() % 4) bin.push_back(0);
-    views.push_back({{"buffer", 0}, {"byteOffset", at}, {"byteLength", n}});
-    accessors.push_back({{"bufferView", views.size() - 1}, {"componentType", component}, {"count", count}, {"type", type}});
-    return int(accessors.size() - 1);
-  };
+  GltfWriter g;
   for (const Mesh& m : meshes) {
     json attrs;
-    attrs["POSITION"] = add(m.p.data(), m.p.size() * 12, m.p.size(), "VEC3", 5126);
+    attrs["POSITION"] = g.add(m.p.data(), m.p.size() * 12, m.p.size(), "VEC3", 5126);
     glm::vec3 lo(1e30f), hi(-1e30f);
     for (const glm::vec3& p : m.p) lo = glm::min(lo, p), hi = glm::max(hi, p);
-    accessors.back()["min"] = {lo.x, lo.y, lo.z};
-    accessors.back()["max"] = {hi.x, hi.y, hi.z};
-    attrs["NORMAL"] = add(m.n.data(), m.n.size() * 12, m.n.size(), "VEC3", 5126);
-    attrs["TEXCOORD_0"] = add(m.uv.data(), m.uv.size() * 8, m.uv.size(), "VEC2", 5126);
-    if (!m.tangent.empty()) attrs["TANGENT"] = add(m.tangent.data(), m.tangent.size() * 16, m.tangent.size(), "VEC4", 5126);
-    const int ind = add(m.tris.data(), m.tris.size() * 12, m.tris.size() * 3, "SCALAR", 5125);
-    gmeshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", m.mapped ? 0 : 1}}})}});
-    nodes.push_back({{"mesh", gmeshes.size() - 1}});
-    nodes.back().update(mesh_node);
-    roots.push_back(nodes.size() - 1);
+    g.accessors.back()["min"] = {lo.x, lo.y, lo.z};
+    g.accessors.back()["max"] = {hi.x, hi.y, hi.z};
+    attrs["NORMAL"] = g.add(m.n.data(), m.n.size() * 12, m.n.size(), "VEC3", 5126);
+    attrs["TEXCOORD_0"] = g.add(m.uv.data(), m.uv.size() * 8, m.uv.size(), "VEC2", 5126);
+    if (!m.tangent.empty()) attrs["TANGENT"] = g.add(m.tangent.data(), m.tangent.size() * 16, m.tangent.size(), "VEC4", 5126);
+    const int ind = g.add(m.tris.data(), m.tris.size() * 12, m.tris.size() * 3, "SCALAR", 5125);
+    g.meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", m.mapped ? 0 : 1}}})}});
+    json node = {{"mesh", g.meshes.size() - 1}};
+    node.update(mesh_node);
+    g.add_root(node);
   }
-  nodes.push_back({{"camera", 0}, {"translation", {0, 0, kDistance}}});
-  roots.push_back(nodes.size() - 1);
+  g.add_root({{"camera", 0}, {"translation", {0, 0, kDistance}}});
   // the light's node turned so that it shines along -kToLight: the rotation of +z onto it
   const glm::dvec3 axis = glm::normalize(glm::cross(glm::dvec3(0, 0, 1), kToLight));
   const double half = 0.5 * std::acos(kToLight.z);
-  nodes.push_back({{"rotation", {axis.x * std::sin(half), axis.y * std::sin(half), axis.z * std::sin(half), std::cos(half)}},
-                   {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
-  roots.push_back(nodes.size() - 1);
+  g.add_root({{"rotation", {axis.x * std::sin(half), axis.y * std::sin(half), axis.z * std::sin(half), std::cos(half)}},
+              {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   const json grey = {{"baseColorFactor", {0.8, 0.8, 0.8, 1.0}}, {"metallicFactor", 0.0}};
   json doc;
   doc["asset"] = {{"version", "2.0"}};
@@ -362,21 +349,12 @@ fs::path write_scene(const fs::path& dir, const std::vector<Mesh>& meshes, const
   doc["extensions"] = {{"STOKES_environment", {{"spectrum", 1.0}, {"radiance", 0.0}}},
                        {"KHR_lights_punctual", {{"lights", json::array({{{"type", "directional"}, {"intensity", 500.0}}})}}}};
   doc["cameras"] = json::array({{{"type", "perspective"}, {"perspective", {{"yfov", kYfov}, {"aspectRatio", double(kW) / kH}, {"znear", 0.01}}}}});
-  doc["nodes"] = nodes;
-  doc["scenes"] = json::array({{{"nodes", roots}}});
-  doc["scene"] = 0;
-  doc["meshes"] = gmeshes;
   doc["materials"] = json::array({{{"pbrMetallicRoughness", grey}, {"normalTexture", {{"index", 0}, {"scale", kScale}}}},
                                   {{"pbrMetallicRoughness", grey}}});
-  doc["accessors"] = accessors;
-  doc["bufferViews"] = views;
-  doc["buffers"] = json::array({{{"uri", "scene.bin"}, {"byteLength", bin.size()}}});
   doc["images"] = json::array({{{"uri", "tilt.png"}}});
   doc["samplers"] = json::array({{{"magFilter", 9728}, {"minFilter", 9728}}});
   doc["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
-  std::ofstream(dir / "scene.bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
-  std::ofstream(dir / "scene.gltf") << doc.dump(1);
-  return dir / "scene.gltf";
+  return g.write(dir, doc);
 }
 
 RenderSettings settings() {

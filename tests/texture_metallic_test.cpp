@@ -7,9 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -20,6 +18,7 @@
 #include "render/scene_tables.h"
 #include "scene/gltf_loader.h"
 #include "support/run_command.h"
+#include "support/gltf_writer.h"
 #include "support/scene_builder.h"
 #include "support/texture_files.h"
 
@@ -54,59 +53,37 @@ const glm::dvec3 kToLight = glm::normalize(glm::dvec3(-0.3, 0.2, 0.93));
 
 fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const std::vector<std::string>& images,
                      double env, double light = 3.0) {
-  std::vector<unsigned char> bin;
-  auto put = [&](const void* p, size_t n) {
-    const size_t at = bin.size();
-    bin.resize(at + n);
-    std::memcpy(bin.data() + at, p, n);
-    return at;
-  };
-  json accessors = json::array(), views = json::array(), meshes = json::array(), nodes = json::array(),
-       materials = json::array(), roots = json::array();
-  auto add = [&](const void* p, size_t n, int count, const char* type, int component) {
-    views.push_back({{"buffer", 0}, {"byteOffset", put(p, n)}, {"byteLength", n}});
-    accessors.push_back({{"bufferView", views.size() - 1}, {"componentType", component}, {"count", count}, {"type", type}});
-    return int(accessors.size() - 1);
-  };
+  GltfWriter g;
+  json materials = json::array();
   for (const Quad& q : quads) {
     const float pos[12] = {q.xl, q.yb, 0, q.xr, q.yb, 0, q.xr, q.yt, 0, q.xl, q.yt, 0};
     const float nrm[12] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
     const float uv[8] = {q.u0, 1, q.u1, 1, q.u1, 0, q.u0, 0};
     const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
     json attrs;
-    attrs["POSITION"] = add(pos, sizeof pos, 4, "VEC3", 5126);
-    accessors.back()["min"] = {q.xl, q.yb, 0};
-    accessors.back()["max"] = {q.xr, q.yt, 0};
-    attrs["NORMAL"] = add(nrm, sizeof nrm, 4, "VEC3", 5126);
-    attrs["TEXCOORD_0"] = add(uv, sizeof uv, 4, "VEC2", 5126);
-    const int ind = add(idx, sizeof idx, 6, "SCALAR", 5123);
+    attrs["POSITION"] = g.add(pos, sizeof pos, 4, "VEC3", 5126);
+    g.accessors.back()["min"] = {q.xl, q.yb, 0};
+    g.accessors.back()["max"] = {q.xr, q.yt, 0};
+    attrs["NORMAL"] = g.add(nrm, sizeof nrm, 4, "VEC3", 5126);
+    attrs["TEXCOORD_0"] = g.add(uv, sizeof uv, 4, "VEC2", 5126);
+    const int ind = g.add(idx, sizeof idx, 6, "SCALAR", 5123);
     materials.push_back(q.material);
-    meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
-    nodes.push_back({{"mesh", meshes.size() - 1}});
-    roots.push_back(nodes.size() - 1);
+    g.meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
+    g.add_root({{"mesh", g.meshes.size() - 1}});
   }
   json doc;
   doc["asset"] = {{"version", "2.0"}};
   doc["extensionsUsed"] = json::array({"STOKES_environment", "STOKES_material", "KHR_lights_punctual"});
   doc["cameras"] = json::array(
       {{{"type", "perspective"}, {"perspective", {{"yfov", kYfov}, {"aspectRatio", double(W) / H}, {"znear", 0.01}}}}});
-  nodes.push_back({{"camera", 0}, {"translation", {0, 0, kDistance}}});
-  roots.push_back(nodes.size() - 1);
+  g.add_root({{"camera", 0}, {"translation", {0, 0, kDistance}}});
   {  // the light's node turned so that it shines along -kToLight: the rotation of +z onto kToLight
     const glm::dvec3 axis = glm::normalize(glm::cross(glm::dvec3(0, 0, 1), kToLight));
     const double half = 0.5 * std::acos(kToLight.z);
-    nodes.push_back({{"rotation", {axis.x * std::sin(half), axis.y * std::sin(half), axis.z * std::sin(half), std::cos(half)}},
-                     {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
-    roots.push_back(nodes.size() - 1);
+    g.add_root({{"rotation", {axis.x * std::sin(half), axis.y * std::sin(half), axis.z * std::sin(half), std::cos(half)}},
+                {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   }
-  doc["nodes"] = nodes;
-  doc["scenes"] = json::array({{{"nodes", roots}}});
-  doc["scene"] = 0;
-  doc["meshes"] = meshes;
   doc["materials"] = materials;
-  doc["accessors"] = accessors;
-  doc["bufferViews"] = views;
-  doc["buffers"] = json::array({{{"uri", "scene.bin"}, {"byteLength", bin.size()}}});
   json imgs = json::array(), texs = json::array();
   for (size_t i = 0; i < images.size(); ++i) {
     imgs.push_back({{"uri", images[i]}});
@@ -119,9 +96,7 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
   }
   doc["extensions"] = {{"STOKES_environment", {{"spectrum", 1.0}, {"radiance", env}}},
                        {"KHR_lights_punctual", {{"lights", json::array({{{"type", "directional"}, {"intensity", light * 683.0}}})}}}};
-  std::ofstream(dir / "scene.bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
-  std::ofstream(dir / "scene.gltf") << doc.dump(1);
-  return dir / "scene.gltf";
+  return g.write(dir, doc);
 }
 
 // glTF's core material: base colour factor (linear), metallicFactor, roughnessFactor.

@@ -10,9 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -23,6 +21,7 @@
 #include "scene/gltf_loader.h"
 #include "spectra/colour.h"
 #include "support/expect_error.h"
+#include "support/gltf_writer.h"
 #include "support/scene_builder.h"
 #include "support/texture_files.h"
 
@@ -52,67 +51,35 @@ fs::path write_scene(const std::string& name, const std::vector<json>& materials
   const unsigned char texels[9] = {255, 255, 255, 0, 0, 0, kGrey, kGrey, kGrey};
   write_png(dir / "texture.png", 3, 1, 3, texels);
   const int k = int(materials.size());
-  std::vector<float> data;  // per quad: 4 positions, 4 normals, 4 texture coordinates
+  GltfWriter g;
+  const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
+  const int indices = g.add(idx, sizeof idx, 6, "SCALAR", 5123);
   for (int q = 0; q < k; ++q) {
     const float x0 = 2.0f * q - k + 0.1f, x1 = x0 + 1.8f;
     const float p[12] = {x0, -0.9f, 0, x1, -0.9f, 0, x1, 0.9f, 0, x0, 0.9f, 0};
     const float n[12] = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
     const float uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
-    data.insert(data.end(), p, p + 12);
-    data.insert(data.end(), n, n + 12);
-    data.insert(data.end(), uv, uv + 8);
+    json attrs;
+    attrs["POSITION"] = g.add(p, sizeof p, 4, "VEC3", 5126);
+    g.accessors.back()["min"] = {x0, -0.9, 0};
+    g.accessors.back()["max"] = {x1, 0.9, 0};
+    attrs["NORMAL"] = g.add(n, sizeof n, 4, "VEC3", 5126);
+    attrs["TEXCOORD_0"] = g.add(uv, sizeof uv, 4, "VEC2", 5126);
+    g.meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", indices}, {"material", q}}})}});
+    g.add_root({{"mesh", q}});
   }
-  const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
-  std::vector<unsigned char> bin(data.size() * 4 + sizeof idx);
-  std::memcpy(bin.data(), data.data(), data.size() * 4);
-  std::memcpy(bin.data() + data.size() * 4, idx, sizeof idx);
   json doc;
   doc["asset"] = {{"version", "2.0"}};
   doc["extensionsUsed"] = json::array({"STOKES_material", "STOKES_environment"});
-  json accessors = json::array(), views = json::array(), meshes = json::array(), nodes = json::array(),
-       roots = json::array();
-  const size_t index_at = data.size() * 4;
-  views.push_back({{"buffer", 0}, {"byteOffset", index_at}, {"byteLength", sizeof idx}});
-  accessors.push_back({{"bufferView", 0}, {"componentType", 5123}, {"count", 6}, {"type", "SCALAR"}});
-  for (int q = 0; q < k; ++q) {
-    const size_t at = size_t(q) * 32 * 4;
-    json attrs;
-    const char* names[3] = {"POSITION", "NORMAL", "TEXCOORD_0"};
-    const size_t offsets[3] = {0, 48, 96}, lengths[3] = {48, 48, 32};
-    for (int a = 0; a < 3; ++a) {
-      views.push_back({{"buffer", 0}, {"byteOffset", at + offsets[a]}, {"byteLength", lengths[a]}});
-      json acc = {{"bufferView", views.size() - 1}, {"componentType", 5126}, {"count", 4}, {"type", a == 2 ? "VEC2" : "VEC3"}};
-      if (a == 0) {
-        const float x0 = 2.0f * q - k + 0.1f;
-        acc["min"] = {x0, -0.9, 0};
-        acc["max"] = {x0 + 1.8f, 0.9, 0};
-      }
-      accessors.push_back(acc);
-      attrs[names[a]] = accessors.size() - 1;
-    }
-    meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", 0}, {"material", q}}})}});
-    nodes.push_back({{"mesh", q}});
-    roots.push_back(q);
-  }
   doc["cameras"] = json::array(
       {{{"type", "orthographic"}, {"orthographic", {{"xmag", double(k)}, {"ymag", 1.0}, {"znear", 0.01}, {"zfar", 100.0}}}}});
-  nodes.push_back({{"camera", 0}, {"translation", {0, 0, kDistance}}});
-  roots.push_back(nodes.size() - 1);
-  doc["nodes"] = nodes;
-  doc["scenes"] = json::array({{{"nodes", roots}}});
-  doc["scene"] = 0;
-  doc["meshes"] = meshes;
+  g.add_root({{"camera", 0}, {"translation", {0, 0, kDistance}}});
   doc["materials"] = materials;
-  doc["accessors"] = accessors;
-  doc["bufferViews"] = views;
-  doc["buffers"] = json::array({{{"uri", "scene.bin"}, {"byteLength", bin.size()}}});
   doc["images"] = json::array({{{"uri", "texture.png"}}});
   doc["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
   doc["samplers"] = json::array({{{"magFilter", 9728}, {"minFilter", 9728}, {"wrapS", 33071}, {"wrapT", 33071}}});
   doc["extensions"] = {{"STOKES_environment", {{"spectrum", 1.0}, {"radiance", 1.0}}}};
-  std::ofstream(dir / "scene.bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
-  std::ofstream(dir / "scene.gltf") << doc.dump(1);
-  return dir / "scene.gltf";
+  return g.write(dir, doc);
 }
 
 json stokes_material(json params, const char* name) {

@@ -19,6 +19,7 @@
 #include "render/texture_tables.h"
 #include "scene/gltf_loader.h"
 #include "spectra/colour.h"
+#include "support/gltf_writer.h"
 #include "support/scene_builder.h"
 #include "support/texture_files.h"
 
@@ -61,25 +62,11 @@ Quad plane_quad(float xl, float xr, float yb, float yt, float lo, float hi, json
 fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const json& images, const json& textures,
                      const json& samplers, float distance, float yfov, float aspect, const json& environment,
                      const json& extensions = json::object()) {
-  std::vector<unsigned char> bin;
-  auto put = [&](const void* p, size_t n) {
-    const size_t at = bin.size();
-    bin.resize(at + n);
-    std::memcpy(bin.data() + at, p, n);
-    while (bin.size() % 4) bin.push_back(0);
-    return at;
-  };
+  GltfWriter g;
   json doc;
   doc["asset"] = {{"version", "2.0"}};
   doc["extensionsUsed"] = json::array({"KHR_texture_transform", "STOKES_environment"});
-  json accessors = json::array(), views = json::array(), meshes = json::array(), nodes = json::array(),
-       materials = json::array(), roots = json::array();
-  auto add_view = [&](const void* p, size_t n, int count, const char* type, int component) {
-    views.push_back({{"buffer", 0}, {"byteOffset", put(p, n)}, {"byteLength", n}});
-    json a = {{"bufferView", views.size() - 1}, {"componentType", component}, {"count", count}, {"type", type}};
-    accessors.push_back(a);
-    return int(accessors.size() - 1);
-  };
+  json materials = json::array();
   for (const Quad& q : quads) {
     float pos[12], nrm[12], uv[8], uv1[8];
     for (int k = 0; k < 4; ++k) {
@@ -90,48 +77,39 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
     }
     const uint16_t idx[6] = {0, 1, 2, 0, 2, 3};
     json attrs;
-    attrs["POSITION"] = add_view(pos, sizeof pos, 4, "VEC3", 5126);
+    attrs["POSITION"] = g.add(pos, sizeof pos, 4, "VEC3", 5126);
     float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
     for (int k = 0; k < 4; ++k)
       for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], pos[k * 3 + c]), hi[c] = std::max(hi[c], pos[k * 3 + c]);
-    accessors.back()["min"] = {lo[0], lo[1], lo[2]};
-    accessors.back()["max"] = {hi[0], hi[1], hi[2]};
-    attrs["NORMAL"] = add_view(nrm, sizeof nrm, 4, "VEC3", 5126);
-    attrs["TEXCOORD_0"] = add_view(uv, sizeof uv, 4, "VEC2", 5126);
-    if (!q.uv1.empty()) attrs["TEXCOORD_1"] = add_view(uv1, sizeof uv1, 4, "VEC2", 5126);
-    if (!q.tangent.empty()) attrs["TANGENT"] = add_view(q.tangent.data(), 16 * 4, 4, "VEC4", 5126);
+    g.accessors.back()["min"] = {lo[0], lo[1], lo[2]};
+    g.accessors.back()["max"] = {hi[0], hi[1], hi[2]};
+    attrs["NORMAL"] = g.add(nrm, sizeof nrm, 4, "VEC3", 5126);
+    attrs["TEXCOORD_0"] = g.add(uv, sizeof uv, 4, "VEC2", 5126);
+    if (!q.uv1.empty()) attrs["TEXCOORD_1"] = g.add(uv1, sizeof uv1, 4, "VEC2", 5126);
+    if (!q.tangent.empty()) attrs["TANGENT"] = g.add(q.tangent.data(), 16 * 4, 4, "VEC4", 5126);
     if (q.color_components > 0) {
       const char* type = q.color_components == 3 ? "VEC3" : "VEC4";
       if (q.color_type == 5126) {
-        attrs["COLOR_0"] = add_view(q.color.data(), q.color.size() * sizeof(float), 4, type, 5126);
+        attrs["COLOR_0"] = g.add(q.color.data(), q.color.size() * sizeof(float), 4, type, 5126);
       } else if (q.color_type == 5121) {
         std::vector<unsigned char> c;
         for (float f : q.color) c.push_back((unsigned char)std::lround(f * 255.0f));
-        attrs["COLOR_0"] = add_view(c.data(), c.size(), 4, type, 5121);
+        attrs["COLOR_0"] = g.add(c.data(), c.size(), 4, type, 5121);
       } else {
         std::vector<uint16_t> c;
         for (float f : q.color) c.push_back((uint16_t)std::lround(f * 65535.0f));
-        attrs["COLOR_0"] = add_view(c.data(), c.size() * 2, 4, type, 5123);
+        attrs["COLOR_0"] = g.add(c.data(), c.size() * 2, 4, type, 5123);
       }
-      accessors.back()["normalized"] = q.color_type != 5126;
+      g.accessors.back()["normalized"] = q.color_type != 5126;
     }
-    const int ind = add_view(idx, sizeof idx, 6, "SCALAR", 5123);
+    const int ind = g.add(idx, sizeof idx, 6, "SCALAR", 5123);
     materials.push_back(q.material);
-    meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
-    nodes.push_back({{"mesh", meshes.size() - 1}});
-    roots.push_back(nodes.size() - 1);
+    g.meshes.push_back({{"primitives", json::array({{{"attributes", attrs}, {"indices", ind}, {"material", materials.size() - 1}}})}});
+    g.add_root({{"mesh", g.meshes.size() - 1}});
   }
   doc["cameras"] = json::array({{{"type", "perspective"}, {"perspective", {{"yfov", yfov}, {"aspectRatio", aspect}, {"znear", 0.01}}}}});
-  nodes.push_back({{"camera", 0}, {"translation", {0, 0, distance}}});
-  roots.push_back(nodes.size() - 1);
-  doc["nodes"] = nodes;
-  doc["scenes"] = json::array({{{"nodes", roots}}});
-  doc["scene"] = 0;
-  doc["meshes"] = meshes;
+  g.add_root({{"camera", 0}, {"translation", {0, 0, distance}}});
   doc["materials"] = materials;
-  doc["accessors"] = accessors;
-  doc["bufferViews"] = views;
-  doc["buffers"] = json::array({{{"uri", "scene.bin"}, {"byteLength", bin.size()}}});
   doc["images"] = images;
   doc["textures"] = textures;
   doc["samplers"] = samplers;
@@ -139,14 +117,10 @@ fs::path write_scene(const fs::path& dir, const std::vector<Quad>& quads, const 
   for (const auto& [k, v] : extensions.items()) doc["extensions"][k] = v;
   if (extensions.contains("KHR_lights_punctual")) {
     doc["extensionsUsed"].push_back("KHR_lights_punctual");
-    for (size_t i = 0; i < extensions["KHR_lights_punctual"]["lights"].size(); ++i) {
-      doc["nodes"].push_back({{"translation", {0, 0, 10}}, {"extensions", {{"KHR_lights_punctual", {{"light", i}}}}}});
-      doc["scenes"][0]["nodes"].push_back(doc["nodes"].size() - 1);
-    }
+    for (size_t i = 0; i < extensions["KHR_lights_punctual"]["lights"].size(); ++i)
+      g.add_root({{"translation", {0, 0, 10}}, {"extensions", {{"KHR_lights_punctual", {{"light", i}}}}}});
   }
-  std::ofstream(dir / "scene.bin", std::ios::binary).write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
-  std::ofstream(dir / "scene.gltf") << doc.dump(1);
-  return dir / "scene.gltf";
+  return g.write(dir, doc);
 }
 
 json diffuse_textured(int texture, const json& extra = json::object()) {
