@@ -7,20 +7,9 @@ the top; a parametric fluorescent dye (the black texels keep its orange re-emiss
 reflectance is 0 in the excitation band) and a measured one (bfc450:HERPICER, the texels
 scale its matrix's diagonal) below. Everything is embedded (data: URIs), so the file is the
 whole example. Run from anywhere."""
-import base64, json, os, struct, zlib
+import json, os, struct
 
-
-def png(width, height, rows):
-    """An 8-bit RGB PNG; rows: height lists of width (r, g, b)."""
-    raw = b"".join(b"\x00" + bytes(c for px in row for c in px) for row in rows)
-    def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
-            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
-
-
-def uri(mime, data):
-    return "data:" + mime + ";base64," + base64.b64encode(data).decode()
+from example_files import png, uri
 
 
 shades = [(255, 255, 255), (0, 0, 0), (128, 128, 128)]

@@ -3,20 +3,9 @@
 colours, NEAREST, repeated twice by KHR_texture_transform) and a wall whose texture is read
 with TEXCOORD_1 (bilinear, MIRRORED_REPEAT), under a constant environment. Everything is
 embedded (data: URIs), so the file is the whole example. Run from anywhere."""
-import base64, json, os, struct, zlib
+import json, os, struct
 
-
-def png(width, height, rows):
-    """An 8-bit RGB PNG; rows: height lists of width (r, g, b)."""
-    raw = b"".join(b"\x00" + bytes(c for px in row for c in px) for row in rows)
-    def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
-            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
-
-
-def uri(mime, data):
-    return "data:" + mime + ";base64," + base64.b64encode(data).decode()
+from example_files import png, uri
 
 
 checker = png(8, 8, [[(230, 200, 120) if (x + y) % 2 else (40, 70, 140) for x in range(8)] for y in range(8)])
